@@ -1,0 +1,1 @@
+"""Ultrasonic lapping rig emulator for spiral bevel gears."""

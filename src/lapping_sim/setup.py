@@ -1,0 +1,31 @@
+from glob import glob
+import os
+
+from setuptools import find_packages, setup
+
+package_name = 'lapping_sim'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={package_name: ['presets/*.yaml']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        (os.path.join('share', package_name, 'launch'), glob('launch/*.launch.py')),
+        (os.path.join('share', package_name, 'config'),
+         glob(os.path.join(package_name, 'presets', '*.yaml'))),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='lapping_sim maintainers',
+    maintainer_email='maintainers@users.noreply.ultrasoniclapping.example',
+    description='Emulator of an ultrasonic lapping rig for spiral bevel gears.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'lapping-sim = lapping_sim.cli.sim:main',
+        ],
+    },
+)
