@@ -1,0 +1,1 @@
+"""ROS-free physics core of the lapping rig: parameters, compiled kernel and the rig model."""

@@ -1,0 +1,181 @@
+"""The rig model: parameters, step grid and carried state around the compiled kernel."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import kernel
+from .errors import IntegrationError, ParameterError
+from .params import Derived, RigParameters, derive
+
+TE_CODES = {'none': kernel.TE_NONE, 'sine': kernel.TE_SINE, 'parabolic': kernel.TE_PARABOLIC}
+
+
+@dataclass(frozen=True)
+class StepGrid:
+    """Fixed RK4 step, aligned so that mesh junctions and strobes fall on steps."""
+
+    step: float               # h, non-dimensional (tau = w_n t)
+    step_seconds: float       # h / w_n, s
+    steps_per_mesh: int
+    steps_per_strobe: int
+
+
+def step_grid(p: RigParameters, d: Derived) -> StepGrid:
+    """At least steps_per_period steps per shortest excitation or natural period."""
+    mesh_period = 2 * math.pi / d.mesh_frequency_ratio
+    shortest = min(2 * math.pi / d.frequency_ratio, mesh_period, 2 * math.pi)
+    steps_per_mesh = math.ceil(mesh_period / shortest * p.steps_per_period - 1e-9)
+    step = mesh_period / steps_per_mesh
+    return StepGrid(step, step / d.natural_angular_frequency, steps_per_mesh,
+                    steps_per_mesh * d.mesh_per_strobe)
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """What one call of LappingRig.advance produced. Forces in N, deflections in m."""
+
+    first_step: int
+    steps: int
+    amplitude: float              # T_a during the chunk, N m
+    time: np.ndarray              # s, at the end of each sampled step
+    x: np.ndarray                 # delta / b
+    x_dot: np.ndarray             # dx/dtau
+    force_nondim: np.ndarray      # W = 2 zeta x' + f(x)
+    deflection: np.ndarray        # delta, m
+    deflection_rate: np.ndarray   # d delta / dt, m/s
+    force: np.ndarray             # W_d, N
+    strobe_time: np.ndarray       # s
+    strobe_x: np.ndarray
+    strobe_x_dot: np.ndarray
+    peak_force: float             # max |W_d| over every step, N
+    rms_force: float              # over every step, N
+    min_deflection: float         # over every step, m
+    max_deflection: float         # m
+    drive_side_impacts: int
+    back_side_impacts: int
+    lyapunov_exponent: float      # finite-time, from the tangent dynamics, 1/s; NaN unless asked
+    status: int                   # kernel status code
+
+
+class LappingRig:
+    """One rig: advance() integrates a chunk and carries the state to the next one."""
+
+    def __init__(self, params: RigParameters) -> None:
+        self.params = params
+        self.derived = derive(params)
+        self.grid = step_grid(params, self.derived)
+        self._te_code = TE_CODES[params.te_kind]
+        d = self.derived
+        self._coefficients = np.zeros(kernel.N_COEFFICIENTS)
+        self._coefficients[kernel.C_STEP] = self.grid.step
+        self._coefficients[kernel.C_OMEGA] = d.frequency_ratio
+        self._coefficients[kernel.C_NU] = d.mesh_frequency_ratio
+        self._coefficients[kernel.C_FM] = d.mean_force
+        self._coefficients[kernel.C_ZETA] = params.damping_ratio
+        self._coefficients[kernel.C_EPS] = d.te_ratio
+        self._coefficients[kernel.C_BACKLASH] = params.backlash
+        self._coefficients[kernel.C_WN] = d.natural_angular_frequency
+        self._coefficients[kernel.C_FORCE_SCALE] = d.force_scale
+        self._state = np.zeros(kernel.N_STATE)
+        self._clock = np.zeros(kernel.N_CLOCK, dtype=np.int64)
+        self.amplitude = params.ultrasonic_amplitude
+        self.reset()
+
+    @property
+    def amplitude(self) -> float:
+        """T_a, N m; a change takes effect at the next chunk."""
+        return self._amplitude
+
+    @amplitude.setter
+    def amplitude(self, torque: float) -> None:
+        if not (math.isfinite(torque) and torque >= 0.0):
+            raise ParameterError('ultrasonic_amplitude', torque, 'must be finite and >= 0 N m')
+        self._amplitude = float(torque)
+
+    @property
+    def steps(self) -> int:
+        return int(self._clock[kernel.K_STEP])
+
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+        return self.steps * self.grid.step_seconds
+
+    def steps_for(self, seconds: float) -> int:
+        return max(0, round(seconds / self.grid.step_seconds))
+
+    def equilibrium(self) -> tuple[float, float]:
+        """Static equilibrium x = 1 + Fm, x' = 0 (drive flank in contact)."""
+        return 1.0 + self.derived.mean_force, 0.0
+
+    def reset(self, x: float | None = None, x_dot: float | None = None) -> None:
+        """Back to t = 0 at (x, x'), by default the static equilibrium."""
+        x0, xd0 = self.equilibrium()
+        self.set_state(x0 if x is None else x, xd0 if x_dot is None else x_dot, step=0)
+
+    def state(self) -> tuple[float, float]:
+        """Current (x, x')."""
+        e, de = self._te_at(self.steps)
+        return self._state[kernel.S_U] - e, self._state[kernel.S_V] - de
+
+    def set_state(self, x: float, x_dot: float, step: int | None = None) -> None:
+        """Put the rig at (x, x'), at the given step index (default: keep the clock)."""
+        if not (math.isfinite(x) and math.isfinite(x_dot)):
+            raise ParameterError('initial state', (x, x_dot), 'must be finite')
+        if step is not None:
+            self._clock[kernel.K_STEP] = step
+        e, de = self._te_at(self.steps)
+        self._state[:] = (x + e, x_dot + de, 1 / math.sqrt(2), 1 / math.sqrt(2), 0.0)
+        self._clock[kernel.K_REGION] = kernel.region_of(x)
+
+    def _te_at(self, step: int) -> tuple[float, float]:
+        """eps = e/b and eps' = d eps / dtau at a step index."""
+        phase = np.array([(step % self.grid.steps_per_mesh) / self.grid.steps_per_mesh])
+        shape, slope = np.empty(1), np.empty(1)
+        kernel.transmission_error(self._te_code, phase, shape, slope)
+        eps, nu = self.derived.te_ratio, self.derived.mesh_frequency_ratio
+        return eps * shape[0], eps * slope[0] * nu / (2 * math.pi)
+
+    def advance(self, n_steps: int, decimation: int = 1, lyapunov: bool = False) -> Chunk:
+        """Integrate n_steps at the current amplitude, keeping every decimation-th step."""
+        if n_steps < 0 or decimation < 1:
+            raise ParameterError('n_steps/decimation', (n_steps, decimation), 'must be >= 0 and >= 1')
+        self._coefficients[kernel.C_FA] = self.amplitude * self.derived.ultrasonic_force_per_torque
+        samples, strobes, float_stats, int_stats = kernel.new_buffers(
+            n_steps, decimation, self.grid.steps_per_strobe)
+        first_step = self.steps
+        growth_before = self._log_growth()
+        status = kernel.advance(self._state, self._clock, self._coefficients, self._te_code,
+                                self.grid.steps_per_strobe, self.grid.steps_per_mesh, n_steps,
+                                decimation, lyapunov, samples, strobes, float_stats, int_stats)
+        if status == kernel.STATUS_BAD_ARGUMENT:
+            raise IntegrationError(f'kernel refused its arguments (n_steps={n_steps}, '
+                                   f'decimation={decimation})')
+        done = int(int_stats[kernel.I_STEPS])
+        n_samples, n_strobes = int(int_stats[kernel.I_SAMPLES]), int(int_stats[kernel.I_STROBES])
+        elapsed = done * self.grid.step_seconds
+        lyap = ((self._log_growth() - growth_before) / elapsed
+                if lyapunov and elapsed > 0 else math.nan)
+        b, scale = self.params.backlash, self.derived.force_scale
+        s = samples[:, :n_samples]
+        return Chunk(
+            first_step=first_step, steps=done, amplitude=self.amplitude,
+            time=s[0], x=s[1], x_dot=s[2], force_nondim=s[3], deflection=s[4],
+            deflection_rate=s[5], force=s[6],
+            strobe_time=strobes[0, :n_strobes], strobe_x=strobes[1, :n_strobes],
+            strobe_x_dot=strobes[2, :n_strobes],
+            peak_force=float_stats[kernel.F_PEAK] * scale,
+            rms_force=math.sqrt(float_stats[kernel.F_SUM_SQUARES] / done) * scale if done else 0.0,
+            min_deflection=float_stats[kernel.F_MIN_X] * b if done else math.nan,
+            max_deflection=float_stats[kernel.F_MAX_X] * b if done else math.nan,
+            drive_side_impacts=int(int_stats[kernel.I_DRIVE_IMPACTS]),
+            back_side_impacts=int(int_stats[kernel.I_BACK_IMPACTS]),
+            lyapunov_exponent=lyap, status=int(status))
+
+    def _log_growth(self) -> float:
+        tangent = math.hypot(self._state[kernel.S_TANGENT_U], self._state[kernel.S_TANGENT_V])
+        return self._state[kernel.S_LOG_GROWTH] + math.log(tangent)
