@@ -153,6 +153,18 @@ def _rk4_tangent(tu, tv, region, h, two_zeta):
 
 
 @njit(cache=True, inline='always')
+def _rotate(c, s, ch, sh):
+    """(cos, sin) of an angle advanced by the angle whose (cos, sin) is (ch, sh)."""
+    return c * ch - s * sh, s * ch + c * sh
+
+
+@njit(cache=True, inline='always')
+def _rotate_twice(c, s, ch, sh):
+    cm, sm = _rotate(c, s, ch, sh)
+    return _rotate(cm, sm, ch, sh)
+
+
+@njit(cache=True, inline='always')
 def _forcing_at(offset, c0, s0, ce0, se0, mesh_phase0, omega, nu, eps, te_kind):
     """Forcing sin(Omega tau), eps, eps' at an offset from a step start (direct, for split steps)."""
     fs = s0 * math.cos(omega * offset) + c0 * math.sin(omega * offset)
@@ -244,15 +256,18 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
     k = clock[K_STEP]
     region = clock[K_REGION]
 
-    # Rotation recurrences for sin/cos of Omega tau and nu tau, synchronised
-    # here and at every strobe, where both phases are whole cycles.
+    # Rotation recurrences for sin/cos of Omega tau and nu tau, reset to exact
+    # values at every strobe, where both phases are whole cycles. A chunk
+    # starting between strobes replays the recurrence from the last strobe, so
+    # the forcing, and hence the trajectory, is the same bit for bit however
+    # the run is cut into chunks.
     phase_step = k % steps_per_strobe
-    c = math.cos(omega * h * phase_step)
-    s = math.sin(omega * h * phase_step)
-    ce = math.cos(nu * h * phase_step)
-    se = math.sin(nu * h * phase_step)
     ch, sh = math.cos(0.5 * omega * h), math.sin(0.5 * omega * h)
     ceh, seh = math.cos(0.5 * nu * h), math.sin(0.5 * nu * h)
+    c, s, ce, se = 1.0, 0.0, 1.0, 0.0
+    for _ in range(phase_step):
+        c, s = _rotate_twice(c, s, ch, sh)
+        ce, se = _rotate_twice(ce, se, ceh, seh)
     mesh_step = k % steps_per_mesh
     to_sample = decimation - k % decimation
     to_strobe = steps_per_strobe - phase_step
@@ -270,14 +285,10 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
     eps_rate = eps * nu
 
     for _ in range(n_steps):
-        cm = c * ch - s * sh
-        sm = s * ch + c * sh
-        c1 = cm * ch - sm * sh
-        s1 = sm * ch + cm * sh
-        cem = ce * ceh - se * seh
-        sem = se * ceh + ce * seh
-        ce1 = cem * ceh - sem * seh
-        se1 = sem * ceh + cem * seh
+        cm, sm = _rotate(c, s, ch, sh)
+        c1, s1 = _rotate(cm, sm, ch, sh)
+        cem, sem = _rotate(ce, se, ceh, seh)
+        ce1, se1 = _rotate(cem, sem, ceh, seh)
         p0 = mesh_step / steps_per_mesh
         if te_kind == TE_SINE:
             e0, e1, e2 = eps * se, eps * sem, eps * se1
