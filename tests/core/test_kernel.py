@@ -71,7 +71,7 @@ def test_parabolic_te_drives_the_linear_rig_like_its_fourier_series(table):
     phase = (tau * d.mesh_frequency_ratio / (2 * math.pi)) % 1.0
     x = u - d.te_ratio * (1 - 8 * (phase - 0.5) ** 2)
     assert chunk.x.min() > 1.0
-    assert np.max(np.abs(chunk.x - x)) < 1e-8
+    assert np.max(np.abs(chunk.x - x)) < 2e-7    # series truncated at n = 400
 
 
 def test_nonfinite_state_stops_and_is_reported(regimes):
