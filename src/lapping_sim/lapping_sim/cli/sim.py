@@ -1,0 +1,128 @@
+"""lapping-sim: the rig's physics offline (simulate, the default scenario, benchmark)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..core import bench
+from ..core.errors import ParameterError, PresetError
+from ..core.params import parameter_info
+from ..core.presets import DEFAULT_PRESET, load_parameter_file, load_preset, preset_names
+from ..core.rig import LappingRig
+from ..core.simulate import ProgressPrinter, simulate
+
+DEFAULT_SCENARIO = (0.0, 10.0, 16.5)   # N m: the paper's three regimes
+
+
+def _log(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def rig_from(args: argparse.Namespace) -> LappingRig:
+    params = load_parameter_file(args.params_file) if args.params_file else load_preset(args.preset)
+    changes = {}
+    for item in args.set:
+        key, sep, value = item.partition('=')
+        if not sep:
+            raise ParameterError(item, item, 'expected --set key=value')
+        changes[key.strip()] = value.strip()
+    return LappingRig(params.replace(**changes))
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    rig = rig_from(args)
+    rig.amplitude = args.amplitude
+    run = simulate(rig, args.duration, args.sample_rate, args.transient,
+                   ProgressPrinter('simulate', _log))
+    if args.out:
+        np.savez_compressed(args.out, **run.arrays)
+        _log(f'wrote {args.out}')
+    if args.plot:
+        from ..plots import plot_runs
+        _log(f'wrote {plot_runs([run], args.plot, title=args.preset)}')
+    print(run.summary())
+    return 0 if run.status == 0 else 3
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    runs = []
+    for amplitude in args.amplitudes:
+        rig = rig_from(args)
+        rig.amplitude = amplitude
+        runs.append(simulate(rig, args.duration, args.sample_rate, args.transient,
+                             ProgressPrinter(f'T_a={amplitude:g}', _log)))
+        print(runs[-1].summary(), flush=True)
+    if args.plot_dir:
+        from ..plots import plot_runs
+        path = plot_runs(runs, Path(args.plot_dir) / 'scenario.png',
+                         title=f'{args.preset}: the route to chaos as T_a rises')
+        print(f'plots: {path}')
+    return 0 if all(r.status == 0 for r in runs) else 3
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    figures = bench.run(load_preset(args.preset), args.amplitude, args.rounds, _log)
+    print(f'kernel {figures["kernel_ns_per_step"]:.1f} ns/step, scipy RK45 '
+          f'{figures["scipy_ns_per_step"]:.0f} ns/step, ratio {figures["ratio"]:.0f}, '
+          f'{figures["sim_seconds_per_wall_second"]:.1f} simulated s per wall s ({args.preset})')
+    print(' '.join(f'{k}={v:.4g}' for k, v in figures.items()))
+    return 0
+
+
+def _rig_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument('--preset', default=DEFAULT_PRESET, choices=preset_names(),
+                        help=f'shipped parameter set (default {DEFAULT_PRESET})')
+    parser.add_argument('--params-file', help='ROS 2 style parameter YAML instead of a preset')
+    names = ', '.join(p.name for p in parameter_info())
+    parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                        help=f'override a rig parameter (repeatable); names: {names}')
+    parser.add_argument('--transient', type=float, default=0.1,
+                        help='simulated seconds integrated and discarded first (default 0.1)')
+    parser.add_argument('--sample-rate', type=float, default=1e6,
+                        help='samples per simulated second kept (default 1e6; the step rate caps it)')
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='lapping-sim', description=__doc__)
+    sub = parser.add_subparsers(dest='command', required=True)
+    p = sub.add_parser('simulate', help='integrate one amplitude and save arrays',
+                       description='Integrate the rig at one ultrasonic amplitude; print a summary.')
+    _rig_options(p)
+    p.add_argument('--amplitude', type=float, required=True, help='T_a, N m')
+    p.add_argument('--duration', type=float, required=True, help='simulated seconds kept')
+    p.add_argument('--out', help='write arrays to this .npz (time, deflection, deflection_rate, force, '
+                                 'x, x_dot, strobe_time, strobe_x, strobe_x_dot)')
+    p.add_argument('--plot', help='write phase portrait, Poincare map and force history to this PNG')
+    p.set_defaults(func=cmd_simulate)
+    p = sub.add_parser('demo', help='the default scenario: the paper\'s three amplitudes',
+                       description='Run the default scenario offline and print what was found.')
+    _rig_options(p)
+    p.add_argument('--amplitudes', type=float, nargs='+', default=list(DEFAULT_SCENARIO),
+                   help='T_a values, N m (default 0 10 16.5)')
+    p.add_argument('--duration', type=float, default=0.2, help='simulated seconds kept per amplitude')
+    p.add_argument('--plot-dir', help='write scenario.png here')
+    p.set_defaults(func=cmd_demo)
+    p = sub.add_parser('bench', help='kernel ns per step against scipy RK45, side by side',
+                       description='Measure the kernel against scipy solve_ivp RK45 in one run.')
+    p.add_argument('--preset', default=DEFAULT_PRESET, choices=preset_names())
+    p.add_argument('--amplitude', type=float, default=10.0, help='T_a, N m (default 10: impacting)')
+    p.add_argument('--rounds', type=int, default=3, help='alternating rounds (default 3)')
+    p.set_defaults(func=cmd_bench)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ParameterError, PresetError) as error:
+        print(f'lapping-sim: error: {error}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,62 @@
+"""The lapping-sim command, run as an installed executable."""
+
+import subprocess
+
+import numpy as np
+import pytest
+
+from lapping_sim.core.presets import load_preset
+from lapping_sim.core.rig import LappingRig
+from lapping_sim.core.simulate import ARRAY_NAMES
+from ros_run import find_executable
+
+
+def lapping_sim(*args, check=True):
+    return subprocess.run([find_executable('lapping_sim', 'lapping-sim'), *args], text=True,
+                          capture_output=True, timeout=300, check=check)
+
+
+def test_simulate_writes_the_named_arrays_and_a_summary(tmp_path):
+    out, png = tmp_path / 'run.npz', tmp_path / 'run.png'
+    result = lapping_sim('simulate', '--preset', 'paper-regimes', '--amplitude', '10',
+                         '--duration', '0.01', '--transient', '0.05', '--out', str(out),
+                         '--plot', str(png))
+    assert 'contact single-sided' in result.stdout and 'drive 32.0' in result.stdout
+    assert png.stat().st_size > 10_000
+    arrays = np.load(out)
+    assert set(arrays.files) == set(ARRAY_NAMES)
+    # the saved run is what the core computes for the same settings
+    rig = LappingRig(load_preset('paper-regimes'))
+    rig.amplitude = 10.0
+    rig.advance(rig.steps_for(0.05))
+    decimation = round(1 / (1e6 * rig.grid.step_seconds))
+    chunk = rig.advance(rig.steps_for(0.01), decimation=decimation)
+    np.testing.assert_array_equal(arrays['force'], chunk.force)
+    np.testing.assert_allclose(arrays['deflection'], arrays['x'] * 0.05e-3, rtol=1e-15)
+
+
+@pytest.mark.parametrize('args, words', [
+    (['--set', 'mesh_stiffness=-5'], "'mesh_stiffness'"),
+    (['--set', 'backlash=0'], "'backlash'"),
+    (['--set', 'damping_ratio=nan'], "'damping_ratio'"),
+    (['--amplitude', '-3'], "'ultrasonic_amplitude'"),
+])
+def test_bad_input_is_a_clear_error(args, words):
+    base = ['simulate', '--amplitude', '1', '--duration', '0.001']
+    result = lapping_sim(*base, *args, check=False)
+    assert result.returncode == 2
+    assert words in result.stderr and 'Traceback' not in result.stderr
+
+
+def test_every_subcommand_has_help():
+    for sub in ([], ['simulate'], ['demo'], ['bench']):
+        assert 'usage: lapping-sim' in lapping_sim(*sub, '--help').stdout
+
+
+def test_bench_ends_with_a_machine_readable_line():
+    last = lapping_sim('bench', '--rounds', '1').stdout.strip().splitlines()[-1]
+    figures = dict(item.split('=') for item in last.split())
+    assert set(figures) == {'kernel_ns_per_step', 'scipy_ns_per_step', 'ratio',
+                            'sim_seconds_per_wall_second'}
+    assert float(figures['ratio']) == pytest.approx(
+        float(figures['scipy_ns_per_step']) / float(figures['kernel_ns_per_step']), rel=1e-3)
