@@ -4,7 +4,6 @@ import os
 import sys
 
 TESTS_DIR = os.path.dirname(os.path.abspath(__file__))
-REPO_ROOT = os.path.dirname(TESTS_DIR)
 
 if TESTS_DIR not in sys.path:
     sys.path.insert(0, TESTS_DIR)

@@ -7,11 +7,12 @@ import time
 
 import pytest
 
-from conftest import REPO_ROOT
 from ros_run import find_executable, find_package_prefix
 
 STATS = ['peak_force', 'rms_force', 'min_deflection', 'max_deflection',
          'drive_side_impacts', 'back_side_impacts']
+
+REPO_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def fields(msg_type):
