@@ -26,6 +26,7 @@ setup(
     entry_points={
         'console_scripts': [
             'lapping-sim = lapping_sim.cli.sim:main',
+            'simulator = lapping_sim.simulator_node:main',
         ],
     },
 )

@@ -1,0 +1,111 @@
+"""The free-running simulator streams every topic, without gaps, at the requested pace."""
+
+import subprocess
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection
+from rosgraph_msgs.msg import Clock
+
+from conftest import diagnostics_values
+from lapping_sim import qos
+from lapping_sim.core.presets import load_preset
+from lapping_sim.core.rig import LappingRig
+from ros_run import find_executable
+
+RTF = 2.0
+STEP = LappingRig(load_preset()).grid.step_seconds
+
+
+def stamp(msg):
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
+@pytest.fixture(scope='module')
+def stream(ros, start_simulator):
+    topics = dict(force=ros.collect(LappingForce, 'lapping/force'),
+                  deflection=ros.collect(MeshDeflection, 'lapping/deflection'),
+                  poincare=ros.collect(PoincareSection, 'lapping/poincare'),
+                  clock=ros.collect(Clock, '/clock', qos.CLOCK),
+                  diagnostics=ros.collect(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS))
+    sim = start_simulator('-p', f'real_time_factor:={RTF}')
+    assert ros.spin_until(lambda: all(len(v) >= 3 for v in topics.values())), sim.output()
+    ros.spin_for(5.0)   # several seconds of wall time for the pace measurement
+    assert sim.alive(), sim.output()
+    return topics
+
+
+def test_help_lists_parameters_topics_and_services():
+    out = subprocess.run([find_executable('lapping_sim', 'simulator'), '--help'],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    for word in ('lapping/force', 'lapping/deflection', 'lapping/poincare', '/clock',
+                 '/diagnostics', 'lapping/ultrasonic_amplitude', 'lapping/step', 'lapping/reset',
+                 'real_time_factor', 'publish_sample_rate', 'max_amplitude', 'mesh_stiffness',
+                 'preset', 'N/m'):
+        assert word in out.stdout
+
+
+@pytest.mark.parametrize('topic', ['force', 'deflection', 'poincare'])
+def test_sequences_have_no_gaps(stream, topic):
+    sequences = [m.sequence for _, m in stream[topic]]
+    assert len(sequences) > 20
+    assert np.all(np.diff(sequences) == 1), sequences
+
+
+def test_force_and_deflection_describe_the_same_chunks(stream):
+    forces = {m.sequence: m for _, m in stream['force']}
+    for _, d in stream['deflection']:
+        f = forces.get(d.sequence)
+        if f is None:
+            continue
+        assert f.header == d.header and f.header.frame_id == 'mesh'
+        assert len(f.force) == len(d.deflection) == len(d.deflection_rate)
+        assert (f.peak_force, f.drive_side_impacts) == (d.peak_force, d.drive_side_impacts)
+
+
+def test_chunks_continue_the_sample_grid(stream):
+    """Sample k of a chunk is at stamp + k dt; the next chunk continues the same grid."""
+    messages = [m for _, m in stream['force']]
+    dt = messages[0].sample_period
+    assert dt == pytest.approx(round(1 / (20000 * STEP)) * STEP, rel=1e-12)
+    for a, b in zip(messages, messages[1:]):
+        assert len(a.force) > 0
+        assert stamp(b) == pytest.approx(stamp(a) + len(a.force) * dt, abs=2e-9)
+
+
+def test_poincare_strobes_are_one_strobe_period_apart(stream):
+    messages = [m for _, m in stream['poincare']]
+    period = messages[0].strobe_period
+    assert period == pytest.approx(1 / 656.25, rel=1e-12)
+    times = np.concatenate([m.first_strobe_time + period * np.arange(len(m.x)) for m in messages])
+    assert np.allclose(np.diff(times), period, rtol=1e-6)
+    for m in messages:
+        assert stamp(m) == pytest.approx(m.first_strobe_time, abs=1e-9)
+        assert len(m.x) == len(m.x_dot) == len(m.deflection) == len(m.deflection_rate) > 0
+
+
+def test_simulated_time_advances_at_the_requested_factor(stream):
+    """Fit simulated time (chunk stamps) against the wall time of reception over > 4 s."""
+    wall = np.array([t for t, _ in stream['force']])
+    sim = np.array([stamp(m) for _, m in stream['force']])
+    keep = wall >= wall[-1] - 4.5
+    assert wall[-1] - wall[keep][0] > 4.0
+    achieved = np.polyfit(wall[keep], sim[keep], 1)[0]
+    assert achieved == pytest.approx(RTF, rel=0.10)
+    clock = np.array([(t, m.clock.sec + m.clock.nanosec * 1e-9) for t, m in stream['clock']])
+    keep = clock[:, 0] >= clock[-1, 0] - 4.5
+    assert np.polyfit(clock[keep, 0], clock[keep, 1], 1)[0] == pytest.approx(RTF, rel=0.10)
+
+
+def test_diagnostics_report_health(stream):
+    status, values = diagnostics_values(stream['diagnostics'][-1][1])
+    assert status is not None
+    assert status.level in (DiagnosticStatus.OK, DiagnosticStatus.WARN)
+    for key in ('real_time_factor_window', 'real_time_factor_total', 'overruns', 'rejected',
+                'clamped', 'sequence', 'ultrasonic_amplitude', 'integration'):
+        assert key in values
+    assert values['integration'] == 'ok'
+    assert float(values['real_time_factor_requested']) == RTF
+    assert float(values['real_time_factor_total']) == pytest.approx(RTF, rel=0.15)
