@@ -99,6 +99,7 @@ class ProgressPrinter:
 
     def __call__(self, fraction: float) -> None:
         now = time.monotonic()
-        if now - self.last >= self.interval or fraction >= 1.0:
+        started = self.last > self.start   # short runs stay quiet
+        if now - self.last >= self.interval or (fraction >= 1.0 and started):
             self.last = now
             self.write(f'{self.label}: {100 * fraction:5.1f}% ({now - self.start:.1f} s)')
