@@ -8,7 +8,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection
 from rosgraph_msgs.msg import Clock
 
-from conftest import diagnostics_values
+from node_harness import diagnostics_values
 from lapping_sim import qos
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig

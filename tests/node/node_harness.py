@@ -1,0 +1,134 @@
+"""Harness of the simulator node tests: the node runs as `ros2 run` would start it, in its
+own process; the tests talk to it over real DDS (loopback) from this process.
+
+Each test session uses its own ROS domain (ROS_DOMAIN_ID, for the node and for the
+test's rclpy context) so that other ROS processes on the machine cannot interfere.
+"""
+
+import os
+import signal
+import subprocess
+import time
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter, parameter_value_to_python
+from rclpy.parameter_client import AsyncParameterClient
+
+from lapping_sim import qos
+from ros_run import find_executable
+
+DOMAIN_ID = int(os.environ.get('LAPPING_TEST_DOMAIN_ID', 0)) or 10 + os.getpid() % 90
+DISCOVERY_TIMEOUT = 60.0   # s: node start-up (imports, kernel from cache) and discovery
+
+
+class Simulator:
+    """The simulator executable in a subprocess, its output in a log file."""
+
+    def __init__(self, log_path, *ros_args, namespace=None):
+        args = [find_executable('lapping_sim', 'simulator'), '--ros-args', *ros_args]
+        if namespace:
+            args += ['-r', f'__ns:={namespace}']
+        self.namespace = namespace or ''
+        self.node_name = f'{self.namespace}/simulator'
+        self.log_path = log_path
+        self._log = open(log_path, 'w')
+        env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN_ID), PYTHONUNBUFFERED='1')
+        self.proc = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT)
+
+    def alive(self):
+        return self.proc.poll() is None
+
+    def output(self):
+        with open(self.log_path) as f:
+            return f.read()
+
+    def stop(self):
+        if self.alive():
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(15)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(5)
+        self._log.close()
+        return self.proc.returncode
+
+
+class Ros:
+    """A test-side rclpy node in its own context, with waiting helpers."""
+
+    def __init__(self, name):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=DOMAIN_ID)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self._param_clients = {}
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+    def spin_for(self, seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=min(0.05, max(0.0, end - time.monotonic())))
+
+    def spin_until(self, predicate, timeout=DISCOVERY_TIMEOUT):
+        end = time.monotonic() + timeout
+        while not predicate():
+            if time.monotonic() > end:
+                return False
+            self.executor.spin_once(timeout_sec=0.05)
+        return True
+
+    def collect(self, msg_type, topic, profile=qos.DATA):
+        """Subscribe; return the list that receives (wall time, message) pairs."""
+        received = []
+        self.node.create_subscription(msg_type, topic,
+                                      lambda m: received.append((time.monotonic(), m)), profile)
+        return received
+
+    def publisher(self, msg_type, topic, profile=qos.COMMAND):
+        pub = self.node.create_publisher(msg_type, topic, profile)
+        assert self.spin_until(lambda: pub.get_subscription_count() > 0), f'nobody on {topic}'
+        return pub
+
+    def call(self, srv_type, name, request=None, timeout=DISCOVERY_TIMEOUT):
+        client = self.node.create_client(srv_type, name)
+        try:
+            assert self.spin_until(client.service_is_ready, timeout), f'no service {name}'
+            future = client.call_async(request if request is not None else srv_type.Request())
+            assert self.spin_until(future.done, timeout), f'{name} did not answer'
+            return future.result()
+        finally:
+            self.node.destroy_client(client)
+
+    def _client(self, node_name):
+        if node_name not in self._param_clients:
+            client = AsyncParameterClient(self.node, node_name)
+            assert self.spin_until(client.services_are_ready), f'no parameter services of {node_name}'
+            self._param_clients[node_name] = client
+        return self._param_clients[node_name]
+
+    def set_parameters(self, node_name, **values):
+        """Set parameters one call each; return the SetParametersResult list."""
+        future = self._client(node_name).set_parameters(
+            [Parameter(k, value=v) for k, v in values.items()])
+        assert self.spin_until(future.done, 30.0)
+        return future.result().results
+
+    def get_parameters(self, node_name, *names):
+        future = self._client(node_name).get_parameters(list(names))
+        assert self.spin_until(future.done, 30.0)
+        return [parameter_value_to_python(v) for v in future.result().values]
+
+
+def diagnostics_values(message):
+    """The key/value pairs of the simulator's status in a DiagnosticArray."""
+    for status in message.status:
+        if status.name.endswith('simulator: rig'):
+            return status, {kv.key: kv.value for kv in status.values}
+    return None, {}

@@ -1,0 +1,127 @@
+"""Amplitude commands: the physics responds to them, bad ones are refused or clamped and
+counted, a burst does not stop the node, and the dead-man switch ramps T_a to 0."""
+
+import math
+import time
+
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from lapping_msgs.msg import LappingForce
+from std_msgs.msg import Float64
+
+from lapping_sim import qos
+from node_harness import diagnostics_values
+
+MAX_AMPLITUDE = 30.0
+
+
+@pytest.fixture(scope='module')
+def rig(ros, start_simulator):
+    forces = ros.collect(LappingForce, 'lapping/force')
+    diagnostics = ros.collect(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
+    sim = start_simulator('-p', 'real_time_factor:=1.0', '-p', f'max_amplitude:={MAX_AMPLITUDE}')
+    command = ros.publisher(Float64, 'lapping/ultrasonic_amplitude')
+    assert ros.spin_until(lambda: forces and diagnostics), sim.output()
+    return sim, command, forces, diagnostics
+
+
+def send(rig, ros, value):
+    rig[1].publish(Float64(data=float(value)))
+
+
+def chunks_at(ros, forces, amplitude, count, skip=5, timeout=30.0):
+    """The count chunks that follow the first `skip` chunks run at amplitude."""
+    start = len(forces)
+
+    def at():
+        return [m for _, m in forces[start:] if m.ultrasonic_amplitude == amplitude]
+    assert ros.spin_until(lambda: len(at()) >= skip + count, timeout), (
+        f'no {skip + count} chunks at {amplitude} N m')
+    return at()[skip:skip + count]
+
+
+def latest_diagnostics(ros, diagnostics, predicate, timeout=10.0):
+    """Wait for a /diagnostics message whose simulator values satisfy predicate."""
+    assert ros.spin_until(lambda: diagnostics and predicate(diagnostics_values(diagnostics[-1][1])[1]),
+                          timeout), diagnostics_values(diagnostics[-1][1])
+    return diagnostics_values(diagnostics[-1][1])[1]
+
+
+def test_amplitude_moves_the_regime_as_the_physics_says(rig, ros):
+    """paper-regimes: 0 N m no separation, 10 N m drive-side impacts only, 16.5 N m back-side."""
+    _, _, forces, _ = rig
+    send(rig, ros, 0.0)
+    quiet = chunks_at(ros, forces, 0.0, 10)
+    assert all(m.drive_side_impacts == 0 and m.back_side_impacts == 0 for m in quiet)
+
+    send(rig, ros, 10.0)
+    periodic = chunks_at(ros, forces, 10.0, 10)
+    assert all(m.drive_side_impacts > 0 and m.back_side_impacts == 0 for m in periodic)
+    assert min(m.peak_force for m in periodic) > max(m.peak_force for m in quiet)
+
+    send(rig, ros, 16.5)
+    chaotic = chunks_at(ros, forces, 16.5, 10)
+    assert sum(m.back_side_impacts for m in chaotic) > 0
+    assert all(m.drive_side_impacts > 0 for m in chaotic)
+    send(rig, ros, 0.0)
+
+
+def test_bad_commands_are_rejected_or_clamped_and_counted(rig, ros):
+    sim, _, forces, diagnostics = rig
+    before = latest_diagnostics(ros, diagnostics, lambda v: 'rejected' in v)
+    for value in (math.nan, math.inf, -math.inf, -1.0):
+        send(rig, ros, value)
+        ros.spin_for(0.05)
+    send(rig, ros, 1e9)
+    clamped = chunks_at(ros, forces, MAX_AMPLITUDE, 1, skip=0)
+    assert clamped[0].ultrasonic_amplitude == MAX_AMPLITUDE
+    after = latest_diagnostics(
+        ros, diagnostics,
+        lambda v: int(v['rejected']) >= int(before['rejected']) + 4
+        and int(v['clamped']) >= int(before['clamped']) + 1)
+    assert after['integration'] == 'ok'
+    assert 'rejected amplitude command nan' in sim.output()
+    assert 'clamped to max_amplitude' in sim.output()
+    send(rig, ros, 0.0)
+    chunks_at(ros, forces, 0.0, 1, skip=0)
+
+
+def test_a_burst_of_ten_thousand_commands_leaves_the_node_publishing(rig, ros):
+    sim, command, forces, diagnostics = rig
+    before = latest_diagnostics(ros, diagnostics, lambda v: 'commands' in v)
+    values = (5.0, math.nan, -1.0, 1e9, 12.0)
+    start = time.monotonic()
+    for i in range(10_000):
+        command.publish(Float64(data=values[i % len(values)]))
+        if i % 100 == 99:   # pace to about 10,000 per second
+            ros.executor.spin_once(timeout_sec=0.0)
+            time.sleep(max(0.0, start + (i + 1) / 10_000 - time.monotonic()))
+    assert time.monotonic() - start < 3.0
+    send(rig, ros, 7.0)
+    assert sim.alive(), sim.output()
+    later = chunks_at(ros, forces, 7.0, 5, skip=0)
+    sequences = [m.sequence for m in later]
+    assert sequences == list(range(sequences[0], sequences[0] + 5))
+    after = latest_diagnostics(ros, diagnostics,
+                               lambda v: int(v['commands']) > int(before['commands']) + 100)
+    assert int(after['rejected']) > int(before['rejected'])
+    assert int(after['clamped']) > int(before['clamped'])
+    assert sim.alive()
+
+
+def test_command_timeout_ramps_the_amplitude_to_zero(rig, ros):
+    sim, _, forces, _ = rig
+    assert all(r.successful for r in ros.set_parameters(
+        sim.node_name, command_timeout=0.3, timeout_ramp_time=0.3))
+    try:
+        send(rig, ros, 8.0)
+        chunks_at(ros, forces, 8.0, 1, skip=0)
+        start = len(forces)
+        assert ros.spin_until(lambda: any(m.ultrasonic_amplitude == 0.0 for _, m in forces[start:]),
+                              10.0)
+        ramp = [m.ultrasonic_amplitude for _, m in forces[start:]]
+        assert all(b <= a for a, b in zip(ramp, ramp[1:]))
+        assert any(0.0 < a < 8.0 for a in ramp), 'no ramp: amplitude dropped at once'
+        assert 'ramping T_a to 0' in sim.output()
+    finally:
+        assert all(r.successful for r in ros.set_parameters(sim.node_name, command_timeout=0.0))

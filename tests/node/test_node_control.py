@@ -1,0 +1,138 @@
+"""Pause, step, resume, reset, preset selection and run-time parameter changes."""
+
+import numpy as np
+import pytest
+from lapping_msgs.msg import LappingForce
+from lapping_msgs.srv import Step
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import Trigger
+
+from lapping_sim import qos
+from lapping_sim.core.presets import load_preset
+from lapping_sim.core.rig import LappingRig
+
+CHUNK_PERIOD, RTF = 0.01, 1.0
+
+
+def seconds(t):
+    return t.sec + t.nanosec * 1e-9
+
+
+def stamp(msg):
+    return seconds(msg.header.stamp)
+
+
+@pytest.fixture(scope='module')
+def rig(ros, start_simulator):
+    """A free-running node on the paper-table preset, with one rig parameter overridden."""
+    forces = ros.collect(LappingForce, 'lapping/force')
+    clock = ros.collect(Clock, '/clock', qos.CLOCK)
+    sim = start_simulator('-p', 'preset:=paper-table', '-p', 'teeth_1:=30',
+                          '-p', f'chunk_period:={CHUNK_PERIOD}', '-p', f'real_time_factor:={RTF}')
+    assert ros.spin_until(lambda: len(forces) > 3 and clock), sim.output()
+    return sim, forces, clock
+
+
+def sim_time_now(ros, clock):
+    start = len(clock)
+    assert ros.spin_until(lambda: len(clock) > start + 1, 10.0)
+    return seconds(clock[-1][1].clock)
+
+
+def pause(ros, forces):
+    assert ros.call(Trigger, 'lapping/pause').success
+    ros.spin_for(0.2)   # chunks already in flight
+
+
+def test_preset_values_are_defaults_and_overrides_win(rig, ros):
+    sim = rig[0]
+    preset, mesh_frequency, teeth_1, j1 = ros.get_parameters(
+        sim.node_name, 'preset', 'mesh_frequency', 'teeth_1', 'j1')
+    table = load_preset('paper-table')
+    assert (preset, mesh_frequency, j1) == ('paper-table', table.mesh_frequency, table.j1)
+    assert teeth_1 == 30
+
+
+def test_pause_stops_simulated_time_and_step_advances_exact_chunks(rig, ros):
+    sim, forces, clock = rig
+    pause(ros, forces)
+    count, t_paused = len(forces), sim_time_now(ros, clock)
+    ros.spin_for(0.5)
+    assert len(forces) == count, 'chunks published while paused'
+    assert sim_time_now(ros, clock) == t_paused, '/clock moved while paused'
+    last = forces[-1][1]
+
+    reply = ros.call(Step, 'lapping/step', Step.Request(chunks=5))
+    assert reply.success
+    assert ros.spin_until(lambda: len(forces) >= count + 5, 10.0)
+    ros.spin_for(0.2)
+    stepped = [m for _, m in forces[count:]]
+    assert [m.sequence for m in stepped] == list(range(last.sequence + 1, last.sequence + 6))
+    assert reply.sequence == last.sequence + 5
+    steps = RTF * CHUNK_PERIOD / LappingRig(load_preset('paper-table', teeth_1=30)).grid.step_seconds
+    step_seconds = CHUNK_PERIOD * RTF / steps
+    assert seconds(reply.sim_time) - t_paused == pytest.approx(5 * CHUNK_PERIOD * RTF,
+                                                               abs=1.01 * step_seconds)
+    assert sim_time_now(ros, clock) == pytest.approx(seconds(reply.sim_time), abs=1e-9)
+
+    assert ros.call(Trigger, 'lapping/resume').success
+    refused = ros.call(Step, 'lapping/step', Step.Request(chunks=1))
+    assert not refused.success and 'pause' in refused.message
+    t_resumed = sim_time_now(ros, clock)
+    ros.spin_for(0.5)
+    assert sim_time_now(ros, clock) > t_resumed + 0.2 * RTF
+
+
+def test_reset_returns_to_the_initial_condition(rig, ros):
+    sim, forces, clock = rig
+    pause(ros, forces)
+    assert ros.call(Trigger, 'lapping/reset').success
+    assert ros.spin_until(lambda: seconds(clock[-1][1].clock) == 0.0, 10.0)
+    count = len(forces)
+    assert ros.call(Step, 'lapping/step', Step.Request(chunks=2)).success
+    assert ros.spin_until(lambda: len(forces) >= count + 2, 10.0)
+    fresh = LappingRig(load_preset('paper-table', teeth_1=30))
+    decimation = round(1 / (20000.0 * fresh.grid.step_seconds))
+    carry = 0.0
+    for _, message in forces[count:count + 2]:
+        carry += 1 * RTF * CHUNK_PERIOD / fresh.grid.step_seconds
+        n = round(carry)
+        carry -= n
+        chunk = fresh.advance(n, decimation)
+        assert stamp(message) == pytest.approx(chunk.time[0], abs=1e-9)
+        np.testing.assert_allclose(message.force, chunk.force, rtol=1e-12, atol=1e-9)
+    assert ros.call(Trigger, 'lapping/resume').success
+
+
+@pytest.mark.parametrize('name, value', [
+    ('backlash', -1.0),                 # outside the descriptor's range
+    ('backlash', 0.0),                  # the range is open at 0: the core refuses it
+    ('mesh_frequency', 201.2345),       # no common period with the ultrasonic frequency
+    ('te_kind', 'square'),
+    ('publish_sample_rate', 1e8),       # faster than the integration steps
+    ('ultrasonic_amplitude', 31.0),     # above max_amplitude
+    ('real_time_factor', 0.0),
+])
+def test_a_bad_parameter_is_refused_naming_it_and_the_node_runs_on(rig, ros, name, value):
+    sim, forces, _ = rig
+    old = ros.get_parameters(sim.node_name, name)[0]
+    result = ros.set_parameters(sim.node_name, **{name: value})[0]
+    assert not result.successful
+    assert name in result.reason, result.reason
+    assert ros.get_parameters(sim.node_name, name)[0] == old
+    count = len(forces)
+    assert ros.spin_until(lambda: len(forces) > count + 2, 10.0), 'the node stopped publishing'
+    assert sim.alive()
+
+
+def test_a_valid_physical_change_rebuilds_the_rig_at_the_current_state(rig, ros):
+    sim, forces, _ = rig
+    results = ros.set_parameters(sim.node_name, damping_ratio=0.05, real_time_factor=2)
+    assert all(r.successful for r in results), results
+    count = len(forces)
+    assert ros.spin_until(lambda: len(forces) > count + 5, 10.0)
+    messages = [m for _, m in forces[count - 2:]]
+    for a, b in zip(messages, messages[1:]):   # the sample grid and the time base go on
+        assert stamp(b) == pytest.approx(stamp(a) + len(a.force) * a.sample_period, abs=2e-9)
+    assert ros.get_parameters(sim.node_name, 'damping_ratio', 'real_time_factor') == [0.05, 2.0]
+    assert 'rig rebuilt' in sim.output()
