@@ -144,9 +144,13 @@ def check_setting(name: str, value: Any, step_seconds: float) -> None:
         raise ParameterError(name, value, f'above the integration rate {1 / step_seconds:.6g} Hz')
 
 
-def split_changes(parameters: list[Parameter], rig: RigParameters, step_seconds: float
-                  ) -> tuple[dict[str, Any], RigParameters]:
-    """Validate a run-time change: (node setting changes, new rig parameters) or ParameterError."""
+def split_changes(parameters: list[Parameter], rig: RigParameters, step_seconds: float,
+                  current: dict[str, Any]) -> tuple[dict[str, Any], RigParameters]:
+    """Validate a run-time change: (node setting changes, new rig parameters) or ParameterError.
+
+    current: the node settings in force. ultrasonic_amplitude set at run time is a command,
+    so it must not exceed max_amplitude.
+    """
     settings, rig_changes = {}, {}
     for p in parameters:
         if p.name in NODE_PARAMETER_NAMES:
@@ -157,13 +161,16 @@ def split_changes(parameters: list[Parameter], rig: RigParameters, step_seconds:
     step = step_grid(new_rig, derive(new_rig)).step_seconds if rig_changes else step_seconds
     for name, value in settings.items():
         check_setting(name, value, step)
+    limit = settings.get('max_amplitude', current['max_amplitude'])
+    if 'ultrasonic_amplitude' in rig_changes and new_rig.ultrasonic_amplitude > limit:
+        raise ParameterError('ultrasonic_amplitude', new_rig.ultrasonic_amplitude,
+                             f'above max_amplitude = {limit:g} N m')
     return settings, new_rig
 
 
 def help_text() -> str:
     lines = ['Emulates the ultrasonic lapping rig of a spiral bevel gear pair in real time.',
-             '', 'usage: ros2 run lapping_sim simulator [--help] [--ros-args -p NAME:=VALUE ...'
-             ' --params-file FILE]', '', 'Topics:']
+             '', 'Topics:']
     lines += [f'  {n:30} {t:32} {d:3}  {text}' for n, t, d, text in TOPICS]
     lines += ['', 'Services:']
     lines += [f'  {n:30} {t:32} {text}' for n, t, text in SERVICES]

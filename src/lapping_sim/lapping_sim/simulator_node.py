@@ -63,7 +63,131 @@ def to_time(seconds):
 
 
 def doubles(values):
+    """array('d') is what the message setters take without a per-element check."""
     return array.array('d', values.tobytes())
+
+
+def chunk_messages(c, sequence, sample_period, header):
+    """LappingForce and MeshDeflection of one core chunk."""
+    stats = dict(header=header, sequence=sequence, sample_period=sample_period,
+                 ultrasonic_amplitude=c.amplitude, peak_force=c.peak_force,
+                 rms_force=c.rms_force, min_deflection=c.min_deflection,
+                 max_deflection=c.max_deflection, drive_side_impacts=c.drive_side_impacts,
+                 back_side_impacts=c.back_side_impacts)
+    return (LappingForce(force=doubles(c.force), **stats),
+            MeshDeflection(deflection=doubles(c.deflection),
+                           deflection_rate=doubles(c.deflection_rate), **stats))
+
+
+def poincare_message(c, sequence, rig, frame_id):
+    b, rate = rig.params.backlash, rig.params.backlash * rig.derived.natural_angular_frequency
+    return PoincareSection(
+        header=Header(stamp=to_time(c.strobe_time[0]), frame_id=frame_id), sequence=sequence,
+        strobe_period=rig.derived.strobe_period, first_strobe_time=float(c.strobe_time[0]),
+        x=doubles(c.strobe_x), x_dot=doubles(c.strobe_x_dot), deflection=doubles(c.strobe_x * b),
+        deflection_rate=doubles(c.strobe_x_dot * rate))
+
+
+def diagnostics(node):
+    """The node's /diagnostics message: health, pace, commands, counts."""
+    rtf, lockstep = node.settings['real_time_factor'], node.settings['lockstep']
+    wall, achieved, total = node.pace.rates()
+    level, message = DiagnosticStatus.OK, 'lockstep' if lockstep else (
+        'paused' if node.paused else 'running')
+    if node.failed:
+        level, message = DiagnosticStatus.ERROR, 'integration stopped: non-finite state'
+    elif message == 'running' and wall > 0.5 * node.settings['diagnostics_period'] \
+            and achieved < 0.9 * rtf:
+        level, message = DiagnosticStatus.WARN, f'cannot keep up: {achieved:.3g}x of {rtf:g}x'
+        node.get_logger().warning(message, throttle_duration_sec=10.0)
+    elif node.amplitude.ramp_from is not None:
+        level, message = DiagnosticStatus.WARN, 'command timeout: ramping T_a to 0'
+    values = dict(sim_time=f'{node.rig.time:.9f}', real_time_factor_requested=rtf,
+                  real_time_factor_window=achieved, real_time_factor_total=total,
+                  sequence=node.sequence, ultrasonic_amplitude=node.rig.amplitude,
+                  commanded_amplitude=node.amplitude.value, overruns=node.pace.overruns,
+                  refused_parameters=node.refused, paused=node.paused, lockstep=lockstep,
+                  integration='failed' if node.failed else 'ok', **node.amplitude.counts)
+    status = DiagnosticStatus(level=level, name=f'{node.get_name()}: rig', message=message,
+                              hardware_id='lapping_sim',
+                              values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+    return DiagnosticArray(header=Header(stamp=node.get_clock().now().to_msg()), status=[status])
+
+
+def rebuilt(rig, params):
+    """A rig of new parameters at the physical state (delta, d delta/dt) of rig, its time
+    rounded up to the new step grid (so time and, if the grid is unchanged, phases go on)."""
+    x, x_dot = rig.state()
+    new = LappingRig(params)
+    scale = rig.params.backlash / params.backlash
+    wn = rig.derived.natural_angular_frequency / new.derived.natural_angular_frequency
+    new.set_state(x * scale, x_dot * scale * wn,
+                  step=math.ceil(rig.time / new.grid.step_seconds - 1e-9))
+    return new
+
+
+class Amplitude:
+    """T_a for the next chunk: commands checked, clamped and counted; dead-man ramp to 0."""
+
+    def __init__(self, logger, value):
+        self.logger, self.counts = logger, dict(commands=0, rejected=0, clamped=0)
+        self.set(value)
+
+    def set(self, value):
+        self.value, self.ramp_from, self.last = value, None, time.monotonic()
+
+    def command(self, value, limit):
+        self.counts['commands'] += 1
+        if not (math.isfinite(value) and value >= 0.0):
+            self.counts['rejected'] += 1
+            self.logger.warning(f'rejected amplitude command {value!r} N m: must be finite '
+                                'and >= 0', throttle_duration_sec=1.0)
+            return
+        if value > limit:
+            self.counts['clamped'] += 1
+            self.logger.warning(f'amplitude command {value!r} N m clamped to max_amplitude '
+                                f'= {limit:g}', throttle_duration_sec=1.0)
+        self.set(min(value, limit))
+
+    def watchdog(self, now, elapsed, timeout, ramp_time):
+        """With no valid command for timeout s (steady clock), ramp to 0 over ramp_time s."""
+        if timeout > 0 and now - self.last > timeout and self.value > 0:
+            if self.ramp_from is None:
+                self.ramp_from = self.value
+                self.logger.warning(f'no amplitude command for {timeout:g} s: ramping T_a to 0')
+            drop = self.ramp_from * elapsed / ramp_time if ramp_time > 0 else math.inf
+            self.value = max(0.0, self.value - drop)
+
+
+class Pace:
+    """Wall-clock bookkeeping of the timer: missed periods, achieved real-time factor."""
+
+    def __init__(self):
+        self.sim = self.wall = 0.0   # simulated and wall seconds of timer-driven running
+        self.window, self.overruns = (0.0, 0.0), 0
+        self.restart()
+
+    def restart(self):
+        self.last, self.running = time.monotonic(), False
+
+    def periods(self, now, period):
+        """Chunk periods this tick stands for: rcl skips the periods a late timer missed."""
+        late = round((now - self.last) / period)
+        self.overruns += max(0, late - 1)
+        return min(MAX_CATCH_UP, max(1, late)) if self.running else 1
+
+    def ran(self, now, running, sim_seconds):
+        if running:
+            self.sim += sim_seconds
+            self.wall += (now - self.last) if self.running else 0.0
+        self.running, self.last = running, now
+
+    def rates(self):
+        """(wall s of the window, real-time factor over the window, over the whole run)."""
+        sim, wall = self.sim - self.window[0], self.wall - self.window[1]
+        self.window = (self.sim, self.wall)
+        return (wall, sim / wall if wall > 0 else math.nan,
+                self.sim / self.wall if self.wall > 0 else math.nan)
 
 
 class SimulatorNode(Node):
@@ -79,89 +203,61 @@ class SimulatorNode(Node):
                      pub(PoincareSection, 'lapping/poincare', qos.DATA))
         self.clock_pub = pub(ClockMsg, '/clock', qos.CLOCK)
         self.diag_pub = pub(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
-        self.create_subscription(Float64, 'lapping/ultrasonic_amplitude', self.on_command, qos.COMMAND)
-        for name, callback in (('pause', self.on_pause), ('resume', self.on_resume), ('reset', self.on_reset)):
-            self.create_service(Trigger, f'lapping/{name}', callback)
+        self.amplitude = Amplitude(self.get_logger(), self.params.ultrasonic_amplitude)
+        self.create_subscription(Float64, 'lapping/ultrasonic_amplitude', lambda m: self.amplitude
+                                 .command(m.data, self.settings['max_amplitude']), qos.COMMAND)
+        for name in ('pause', 'resume', 'reset'):
+            self.create_service(Trigger, f'lapping/{name}', getattr(self, f'on_{name}'))
         self.create_service(Step, 'lapping/step', self.on_step)
-        self.count = dict.fromkeys(('commands', 'rejected', 'clamped', 'overruns', 'refused_parameters'), 0)
-        self.sequence = self.strobe_sequence = 0
-        self.paused = self.failed = self.ran_last_tick = False
-        self.ran = [0.0, 0.0]  # simulated and wall seconds of timer-driven running
-        self.window = (0.0, 0.0)
-        self.reset_state()
+        self.sequence = self.strobe_sequence = self.refused = 0
+        self.paused = self.failed = False
+        self.pace, self.carry = Pace(), 0.0
+        self.set_decimation()
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.timer = self.create_timer(self.settings['chunk_period'], self.on_tick, clock=self.steady)
-        self.create_timer(self.settings['diagnostics_period'], self.on_diagnostics, clock=self.steady)
+        self.timer = self.create_timer(self.settings['chunk_period'], self.on_tick,
+                                       clock=self.steady)
+        self.create_timer(self.settings['diagnostics_period'], self.on_diagnostics,
+                          clock=self.steady)
         self.add_on_set_parameters_callback(self.on_parameters)
 
-    def reset_state(self):
-        self.commanded, self.ramp_from, self.carry = self.params.ultrasonic_amplitude, None, 0.0
-        self.last_command = self.last_tick = time.monotonic()
-        self.decimation = max(1, round(1 / (self.settings['publish_sample_rate'] * self.rig.grid.step_seconds)))
+    def set_decimation(self):
+        rate = self.settings['publish_sample_rate']
+        self.decimation = max(1, round(1 / (rate * self.rig.grid.step_seconds)))
 
-    def on_tick(self):
-        now, period = time.monotonic(), self.settings['chunk_period']
-        # rcl skips the periods a late timer missed: make them up (up to MAX_CATCH_UP) in this chunk
-        periods = min(MAX_CATCH_UP, max(1, round((now - self.last_tick) / period))) if self.ran_last_tick else 1
-        self.count['overruns'] += max(0, round((now - self.last_tick) / period) - 1)
-        timeout = self.settings['command_timeout']
-        if timeout > 0 and now - self.last_command > timeout and self.commanded > 0:
-            if self.ramp_from is None:
-                self.ramp_from = self.commanded
-                self.get_logger().warning(f'no amplitude command for {timeout:g} s: ramping T_a to 0')
-            ramp = self.settings['timeout_ramp_time']
-            self.commanded = max(0.0, self.commanded - (self.ramp_from * (now - self.last_tick) / ramp
-                                                        if ramp > 0 else math.inf))
-        running = not (self.paused or self.settings['lockstep'] or self.failed)
-        if running:
-            self.ran[0] += self.advance_chunk(periods).steps * self.rig.grid.step_seconds
-            self.ran[1] += (now - self.last_tick) if self.ran_last_tick else 0.0
-        self.ran_last_tick, self.last_tick = running, now
+    def publish_clock(self):
         self.clock_pub.publish(ClockMsg(clock=to_time(self.rig.time)))
 
+    def on_tick(self):
+        now, s = time.monotonic(), self.settings
+        periods = self.pace.periods(now, s['chunk_period'])
+        self.amplitude.watchdog(now, now - self.pace.last, s['command_timeout'],
+                                s['timeout_ramp_time'])
+        running = not (self.paused or s['lockstep'] or self.failed)
+        steps = self.advance_chunk(periods).steps if running else 0
+        self.pace.ran(now, running, steps * self.rig.grid.step_seconds)
+        self.publish_clock()
+
     def advance_chunk(self, periods=1):
-        self.carry += periods * self.settings['real_time_factor'] * self.settings['chunk_period'] / self.rig.grid.step_seconds
+        rtf, period = self.settings['real_time_factor'], self.settings['chunk_period']
+        self.carry += periods * rtf * period / self.rig.grid.step_seconds
         n = round(self.carry)
         self.carry -= n
-        self.rig.amplitude = self.commanded
+        self.rig.amplitude = self.amplitude.value
         c = self.rig.advance(n, self.decimation)
         self.sequence += 1
-        stats = dict(sequence=self.sequence, sample_period=self.decimation * self.rig.grid.step_seconds,
-                     ultrasonic_amplitude=c.amplitude, peak_force=c.peak_force, rms_force=c.rms_force,
-                     min_deflection=c.min_deflection, max_deflection=c.max_deflection,
-                     drive_side_impacts=c.drive_side_impacts, back_side_impacts=c.back_side_impacts)
-        header = Header(stamp=to_time(c.time[0] if len(c.time) else self.rig.time),
-                        frame_id=self.settings['frame_id'])
-        self.pubs[0].publish(LappingForce(header=header, force=doubles(c.force), **stats))
-        self.pubs[1].publish(MeshDeflection(header=header, deflection=doubles(c.deflection),
-                                            deflection_rate=doubles(c.deflection_rate), **stats))
+        frame = self.settings['frame_id']
+        header = Header(stamp=to_time(c.time[0] if len(c.time) else self.rig.time), frame_id=frame)
+        for publisher, message in zip(self.pubs, chunk_messages(
+                c, self.sequence, self.decimation * self.rig.grid.step_seconds, header)):
+            publisher.publish(message)
         if len(c.strobe_time):
             self.strobe_sequence += 1
-            b, rate = self.params.backlash, self.params.backlash * self.rig.derived.natural_angular_frequency
-            self.pubs[2].publish(PoincareSection(
-                header=Header(stamp=to_time(c.strobe_time[0]), frame_id=self.settings['frame_id']),
-                sequence=self.strobe_sequence, strobe_period=self.rig.derived.strobe_period,
-                first_strobe_time=float(c.strobe_time[0]), x=doubles(c.strobe_x), x_dot=doubles(c.strobe_x_dot),
-                deflection=doubles(c.strobe_x * b), deflection_rate=doubles(c.strobe_x_dot * rate)))
+            self.pubs[2].publish(poincare_message(c, self.strobe_sequence, self.rig, frame))
         if c.status != 0:
             self.failed = True
-            self.get_logger().error(f'integration stopped at t = {self.rig.time:.9g} s: non-finite '
-                                    f'state (status {c.status}); call reset')
+            self.get_logger().error(f'integration stopped at t = {self.rig.time:.9g} s: '
+                                    f'non-finite state (status {c.status}); call reset')
         return c
-
-    def on_command(self, msg):
-        self.count['commands'] += 1
-        value, limit = msg.data, self.settings['max_amplitude']
-        if not (math.isfinite(value) and value >= 0.0):
-            self.count['rejected'] += 1
-            self.get_logger().warning(f'rejected amplitude command {value!r} N m: must be finite and >= 0',
-                                      throttle_duration_sec=1.0)
-            return
-        if value > limit:
-            self.count['clamped'] += 1
-            self.get_logger().warning(f'amplitude command {value!r} N m clamped to max_amplitude = {limit:g}',
-                                      throttle_duration_sec=1.0)
-        self.commanded, self.ramp_from, self.last_command = min(value, limit), None, time.monotonic()
 
     def on_pause(self, request, response):
         self.paused, response.success = True, True
@@ -170,91 +266,62 @@ class SimulatorNode(Node):
 
     def on_resume(self, request, response):
         self.paused, response.success = False, True
-        response.message = 'lockstep: advances only through step' if self.settings['lockstep'] else 'running'
+        response.message = 'lockstep: only step advances' if self.settings['lockstep'] else 'ok'
         return response
 
     def on_reset(self, request, response):
         self.rig.reset()
-        self.failed, self.ran_last_tick, response.success = False, False, True
-        self.reset_state()
-        self.clock_pub.publish(ClockMsg(clock=to_time(self.rig.time)))
-        response.message = f'reset to t = 0, T_a = {self.commanded:g} N m'
+        self.failed, self.carry = False, 0.0
+        self.amplitude.set(self.params.ultrasonic_amplitude)
+        self.pace.restart()
+        self.publish_clock()
+        response.success, response.message = True, f'reset: t = 0, T_a = {self.amplitude.value:g}'
         return response
 
     def on_step(self, request, response):
         response.success = (self.paused or self.settings['lockstep']) and not self.failed
-        if response.success:
-            for _ in range(request.chunks):
-                self.advance_chunk()
-            self.clock_pub.publish(ClockMsg(clock=to_time(self.rig.time)))
+        for _ in range(request.chunks if response.success else 0):
+            self.advance_chunk()
+        self.publish_clock()
         response.message = 'ok' if response.success else (
             'integration failed: reset first' if self.failed else 'step needs pause or lockstep')
         response.sim_time, response.sequence = to_time(self.rig.time), self.sequence
         return response
 
     def on_parameters(self, parameters):
+        """Validate a change as a whole (refused: the core's reason), then apply it."""
         try:
-            settings, params = sim_params.split_changes(parameters, self.params, self.rig.grid.step_seconds)
-            limit = settings.get('max_amplitude', self.settings['max_amplitude'])
-            if params.ultrasonic_amplitude != self.params.ultrasonic_amplitude and params.ultrasonic_amplitude > limit:
-                raise ParameterError('ultrasonic_amplitude', params.ultrasonic_amplitude,
-                                     f'above max_amplitude = {limit:g} N m')
+            settings, params = sim_params.split_changes(
+                parameters, self.params, self.rig.grid.step_seconds, self.settings)
         except ParameterError as error:
-            self.count['refused_parameters'] += 1
+            self.refused += 1
             self.get_logger().warning(f'refused parameter change: {error}')
             return SetParametersResult(successful=False, reason=str(error))
         old, self.params = self.params, params
         self.settings.update(settings)
-        if params.ultrasonic_amplitude != old.ultrasonic_amplitude:
-            self.commanded, self.ramp_from = params.ultrasonic_amplitude, None
+        if any(p.name == 'ultrasonic_amplitude' for p in parameters):
+            self.amplitude.set(params.ultrasonic_amplitude)
         if params.replace(ultrasonic_amplitude=0.0) != old.replace(ultrasonic_amplitude=0.0):
-            self.rebuild(params)
-        self.decimation = max(1, round(1 / (self.settings['publish_sample_rate'] * self.rig.grid.step_seconds)))
+            self.rig = rebuilt(self.rig, params)
+            self.get_logger().info(f'rig rebuilt at t = {self.rig.time:.9g} s')
+        self.set_decimation()
         if 'chunk_period' in settings:
             self.destroy_timer(self.timer)
-            self.timer = self.create_timer(settings['chunk_period'], self.on_tick, clock=self.steady)
+            self.timer = self.create_timer(settings['chunk_period'], self.on_tick,
+                                           clock=self.steady)
         return SetParametersResult(successful=True)
 
-    def rebuild(self, params):
-        old, (x, x_dot) = self.rig, self.rig.state()
-        self.rig = LappingRig(params)
-        wn_ratio = old.derived.natural_angular_frequency / self.rig.derived.natural_angular_frequency
-        scale = old.params.backlash / params.backlash
-        self.rig.set_state(x * scale, x_dot * scale * wn_ratio,
-                           step=math.ceil(old.time / self.rig.grid.step_seconds - 1e-9))
-        self.get_logger().info(f'rig rebuilt at t = {self.rig.time:.9g} s')
-
     def on_diagnostics(self):
-        rtf = self.settings['real_time_factor']
-        sim, wall = self.ran[0] - self.window[0], self.ran[1] - self.window[1]
-        achieved, self.window = (sim / wall if wall > 0 else math.nan), tuple(self.ran)
-        level, message = DiagnosticStatus.OK, 'running'
-        if self.failed:
-            level, message = DiagnosticStatus.ERROR, 'integration stopped: non-finite state; call reset'
-        elif self.paused or self.settings['lockstep']:
-            message = 'lockstep' if self.settings['lockstep'] else 'paused'
-        elif wall > 0.5 * self.settings['diagnostics_period'] and achieved < 0.9 * rtf:
-            level, message = DiagnosticStatus.WARN, f'cannot keep up: real-time factor {achieved:.3g} of {rtf:g}'
-            self.get_logger().warning(message, throttle_duration_sec=10.0)
-        elif self.ramp_from is not None:
-            level, message = DiagnosticStatus.WARN, 'command timeout: ramping T_a to 0'
-        values = dict(sim_time=f'{self.rig.time:.9f}', real_time_factor_requested=rtf,
-                      real_time_factor_window=achieved,
-                      real_time_factor_total=self.ran[0] / self.ran[1] if self.ran[1] > 0 else math.nan,
-                      sequence=self.sequence, ultrasonic_amplitude=self.rig.amplitude,
-                      commanded_amplitude=self.commanded, paused=self.paused, **self.count,
-                      lockstep=self.settings['lockstep'], integration='failed' if self.failed else 'ok')
-        status = DiagnosticStatus(level=level, name=f'{self.get_name()}: rig', message=message,
-                                  hardware_id='lapping_sim', values=[KeyValue(key=k, value=str(v))
-                                                                     for k, v in values.items()])
-        self.diag_pub.publish(DiagnosticArray(header=Header(stamp=self.get_clock().now().to_msg()),
-                                              status=[status]))
+        self.diag_pub.publish(diagnostics(self))
 
 
 def main(args=None):
+    """`ros2 run lapping_sim simulator [--help] [--ros-args ...]`."""
     argv = sys.argv if args is None else args
-    parser = argparse.ArgumentParser(prog='simulator', formatter_class=argparse.RawDescriptionHelpFormatter,
-                                     description=sim_params.help_text())
+    parser = argparse.ArgumentParser(
+        prog='ros2 run lapping_sim simulator', description=sim_params.help_text(),
+        usage='%(prog)s [-h] [--ros-args -p NAME:=VALUE ... --params-file FILE]',
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.parse_args(remove_ros_args(argv)[1:])
     rclpy.init(args=argv)
     node = None
@@ -263,7 +330,8 @@ def main(args=None):
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except (ParameterError, PresetError, InvalidParameterValueException, InvalidParameterTypeException) as error:
+    except (ParameterError, PresetError, InvalidParameterValueException,
+            InvalidParameterTypeException) as error:
         print(f'simulator: {error}', file=sys.stderr)
         return 2
     finally:
