@@ -27,6 +27,8 @@ setup(
         'console_scripts': [
             'lapping-sim = lapping_sim.cli.sim:main',
             'simulator = lapping_sim.simulator_node:main',
+            'analyser = lapping_sim.analyser_node:main',
+            'lapping-analyse = lapping_sim.cli.analyse:main',
         ],
     },
 )

@@ -52,3 +52,57 @@ def _at_least(ax, xs, ys, span: float) -> None:
         for values, setter in ((xs, ax.set_xlim), (ys, ax.set_ylim)):
             middle, half = (values.max() + values.min()) / 2, max(np.ptp(values) / 2 * 1.1, span / 2)
             setter(middle - half, middle + half)
+
+
+def plot_analysis(segments: Sequence, verdicts: Sequence, directory: str | Path) -> list[Path]:
+    """Figures of a bag analysis: per segment, and the regime timeline against amplitude."""
+    from scipy.signal import welch
+
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for i, s in enumerate(segments):
+        x = np.concatenate(s.x)[-200_000:] if s.x else np.empty(0)
+        rate = np.concatenate(s.rate)[-200_000:] if s.rate else np.empty(0)
+        force = np.concatenate(s.force)[-200_000:] if s.force else np.empty(0)
+        px = np.concatenate(s.strobe_x) if s.strobe_x else np.empty(0)
+        pv = np.concatenate(s.strobe_x_dot) if s.strobe_x_dot else np.empty(0)
+        regime = s.final.regime_name if s.final else 'no verdict'
+        fig, ax = plt.subplots(1, 4, figsize=(17, 3.6))
+        if x.size:
+            ax[0].plot(x, rate, lw=0.15)
+            for edge in (-1, 1):
+                ax[0].axvline(edge, color='grey', lw=0.8, ls='--')
+        ax[0].set(xlabel='x = delta / b', ylabel='d delta / dt (m/s)', title=f'phase portrait, {regime}')
+        ax[1].plot(px, pv, '.', ms=2, color='tab:red')
+        _at_least(ax[1], px, pv, span=0.1)
+        ax[1].set(xlabel='x at strobe', ylabel="x' at strobe", title=f'Poincare map ({px.size} strobes)')
+        window = force[-int(FORCE_WINDOW_SECONDS / s.sample_period):] if force.size else force
+        ax[2].plot(1e3 * s.sample_period * np.arange(window.size), window, lw=0.6, color='tab:green')
+        ax[2].set(xlabel='time in the last 5 ms (ms)', ylabel='lapping force (N)', title='force history')
+        if force.size > 256:
+            freq, psd = welch(force - force.mean(), fs=1 / s.sample_period, nperseg=4096)
+            ax[3].semilogy(freq / 1e3, psd + 1e-300, lw=0.7)
+        ax[3].set(xlabel='frequency (kHz)', ylabel='PSD (N^2/Hz)', title='force spectrum')
+        for a in ax[:3]:
+            a.ticklabel_format(useOffset=False)
+        fig.suptitle(f'T_a = {s.amplitude:g} N m, t = {s.start:.2f} to {s.end:.2f} s')
+        fig.tight_layout()
+        paths.append(directory / f'segment_{i:02d}_Ta_{s.amplitude:g}.png')
+        fig.savefig(paths[-1], dpi=100)
+        plt.close(fig)
+    fig, ax = plt.subplots(figsize=(12, 3.8))
+    times = [v.end_time for v in verdicts]
+    ax.step(times, [v.regime for v in verdicts], where='post', color='tab:purple', label='regime')
+    ax.set_yticks(range(6), ['insufficient', 'no separation', 'periodic impacts', 'quasi-periodic',
+                             'chaotic', 'transient'])
+    ax.set_xlabel('simulated time (s)')
+    twin = ax.twinx()
+    twin.step(times, [v.ultrasonic_amplitude for v in verdicts], where='post', color='tab:orange')
+    twin.set_ylabel('T_a (N m)', color='tab:orange')
+    ax.set_title('regime timeline against ultrasonic amplitude')
+    fig.tight_layout()
+    paths.append(directory / 'regime_timeline.png')
+    fig.savefig(paths[-1], dpi=100)
+    plt.close(fig)
+    return paths

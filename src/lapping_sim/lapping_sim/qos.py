@@ -12,6 +12,9 @@ COMMAND (``lapping/ultrasonic_amplitude``, subscribed):
     RELIABLE, KEEP_LAST 10. A set-point topic: the latest value wins, so under
     a burst the middleware may drop older commands instead of queueing them.
     Publishers must be RELIABLE (the ROS default) to match.
+REGIME (``lapping/regime``, the analyser's verdicts):
+    RELIABLE, KEEP_LAST 1, TRANSIENT_LOCAL: latched, so a late joiner gets
+    the latest verdict at once. Subscribers must be TRANSIENT_LOCAL to get it.
 DIAGNOSTICS (``/diagnostics``):
     RELIABLE, KEEP_LAST 10, as diagnostic_updater publishes it.
 """
@@ -27,3 +30,6 @@ COMMAND = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 DIAGNOSTICS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.VOLATILE)
+REGIME = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                    reliability=ReliabilityPolicy.RELIABLE,
+                    durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -1,0 +1,100 @@
+"""The analyser node (`ros2 run lapping_sim analyser`): where the rig is on the route to chaos.
+
+It feeds the rig's published chunks into the same Analyser the offline bag
+analysis uses and publishes a RegimeClassification on /lapping/regime
+(reliable, transient local: late joiners get the latest verdict). Refreshes
+are driven by the data's own simulated time, one every refresh_period of it,
+so a verdict depends only on the data: the same in lockstep, paused, at any
+real-time factor and in replay. Each change of regime is logged.
+"""
+
+import argparse
+import sys
+import time
+from dataclasses import fields
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection, RegimeClassification
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.utilities import remove_ros_args
+from std_msgs.msg import Header
+
+from . import qos as profiles
+from .analysis.settings import AnalysisSettings
+from .analysis.stream import Analyser
+from .core.presets import DEFAULT_PRESET, load_preset
+from .messages import RigStream, seconds_to_stamp, verdict_values
+
+
+class AnalyserNode(Node):
+    def __init__(self, qos=profiles):
+        super().__init__('analyser')
+        rig = load_preset(self.declare_parameter('preset', DEFAULT_PRESET).value)
+        mesh_frequency = self.declare_parameter('mesh_frequency', rig.mesh_frequency).value
+        overrides = {'backlash': self.declare_parameter('backlash', rig.backlash).value}
+        for f in fields(AnalysisSettings):
+            if f.name != 'backlash':
+                overrides[f.name] = self.declare_parameter(f.name, f.default).value
+        self.stream = RigStream(Analyser(1.0 / mesh_frequency, AnalysisSettings().replace(**overrides)),
+                                self.declare_parameter('refresh_period', 0.5).value)
+        self.last_regime = None
+        self.regime_pub = self.create_publisher(RegimeClassification, 'lapping/regime', qos.REGIME)
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
+        for kind, topic, handler in ((LappingForce, 'lapping/force', self.stream.force),
+                                     (MeshDeflection, 'lapping/deflection', self.stream.deflection),
+                                     (PoincareSection, 'lapping/poincare', self.stream.poincare)):
+            self.create_subscription(kind, topic, lambda m, h=handler: self.timed(h, m), qos.DATA)
+
+    def timed(self, handler, message):
+        start = time.perf_counter()
+        verdict = handler(message)
+        if verdict is not None:
+            self.publish_verdict(verdict, time.perf_counter() - start)
+
+    def publish_verdict(self, verdict, cost):
+        sec, nanosec = seconds_to_stamp(verdict.end_time)
+        header = Header(frame_id='mesh')
+        header.stamp.sec, header.stamp.nanosec = sec, nanosec
+        self.regime_pub.publish(RegimeClassification(header=header, **verdict_values(verdict)))
+        if verdict.regime != self.last_regime:
+            self.last_regime = verdict.regime
+            self.get_logger().info(
+                f'regime: {verdict.regime_name} (period {verdict.period}, contact '
+                f'{verdict.contact_name}, T_a {verdict.ultrasonic_amplitude:g} N m, '
+                f'confidence {verdict.confidence:.2f}) at t = {verdict.end_time:.3f} s')
+        self.publish_diagnostics(verdict, cost)
+
+    def publish_diagnostics(self, verdict, cost):
+        values = {'regime': verdict.regime_name, 'evidence': verdict.evidence,
+                  'classify_ms': f'{1e3 * cost:.2f}', 'window_s': f'{verdict.window_length:.3f}',
+                  'strobes': str(verdict.strobes)}
+        status = DiagnosticStatus(level=DiagnosticStatus.OK, name='lapping_sim: analyser',
+                                  hardware_id='lapping_rig', message=verdict.regime_name,
+                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
+        self.diag_pub.publish(DiagnosticArray(header=Header(stamp=self.get_clock().now().to_msg()),
+                                              status=[status]))
+
+
+def main(args=None):
+    argv = remove_ros_args(sys.argv if args is None else args)
+    argparse.ArgumentParser(
+        prog='analyser', description=__doc__,
+        epilog='Parameters: preset, mesh_frequency (Hz), backlash (m), refresh_period (s of '
+               'simulated time) and every field of lapping_sim.analysis.settings.AnalysisSettings. '
+               'Subscribes lapping/force, lapping/deflection, lapping/poincare; publishes '
+               'lapping/regime and /diagnostics. Use --ros-args -p name:=value.').parse_args(argv[1:])
+    rclpy.init(args=args)
+    node = AnalyserNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
