@@ -11,6 +11,8 @@ import numpy as np
 DECIMATION = 10          # published samples: every 10th RK4 step (3.3 us on paper-regimes)
 TRANSIENT_S = 0.2        # s simulated and discarded after each amplitude setting
 WINDOW_S = 1.55          # s analysed: 1017 strobes at 656.25 Hz (the 0-1 test needs 1000)
+NODE_SAMPLE_RATE = 20e3  # Hz, the simulator node's default publish_sample_rate (~1 sample per
+                         # ultrasonic cycle: impacts are not resolved, only counted per step)
 
 
 def logistic(r: float, n: int, x0: float = 0.3, skip: int = 1000) -> np.ndarray:
@@ -62,6 +64,7 @@ class RigRun:
     amplitude: float
     chunk: object                # lapping_sim.core.rig.Chunk (lyapunov=True)
     sample_period: float         # s
+    step_seconds: float          # s, integration step (the chunk statistics cover chunk.steps)
     strobe_period: float         # s
     mesh_period: float           # s
     backlash: float              # m
@@ -70,15 +73,21 @@ class RigRun:
 
 
 @functools.lru_cache(maxsize=None)
-def rig_run(amplitude: float, window_s: float = WINDOW_S) -> RigRun:
-    """paper-regimes from its static equilibrium at T_a = amplitude: transient dropped."""
+def rig_run(amplitude: float, window_s: float = WINDOW_S, sample_rate: float | None = None) -> RigRun:
+    """paper-regimes from its static equilibrium at T_a = amplitude: transient dropped.
+
+    Samples every DECIMATION steps, or at sample_rate (Hz) rounded to whole steps.
+    """
     from lapping_sim.core.presets import load_preset
     from lapping_sim.core.rig import LappingRig
     rig = LappingRig(load_preset('paper-regimes'))
+    decimation = (DECIMATION if sample_rate is None
+                  else max(1, round(1.0 / (sample_rate * rig.grid.step_seconds))))
     rig.amplitude = amplitude
-    rig.advance(rig.steps_for(TRANSIENT_S), decimation=DECIMATION)
-    chunk = rig.advance(rig.steps_for(window_s), decimation=DECIMATION, lyapunov=True)
-    return RigRun(amplitude, chunk, DECIMATION * rig.grid.step_seconds, rig.derived.strobe_period,
+    rig.advance(rig.steps_for(TRANSIENT_S), decimation=decimation)
+    chunk = rig.advance(rig.steps_for(window_s), decimation=decimation, lyapunov=True)
+    return RigRun(amplitude, chunk, decimation * rig.grid.step_seconds, rig.grid.step_seconds,
+                  rig.derived.strobe_period,
                   1.0 / rig.params.mesh_frequency, rig.params.backlash, TRANSIENT_S + window_s,
                   rig.params.damping_ratio * rig.derived.natural_angular_frequency)
 

@@ -8,7 +8,7 @@ a real rig cannot publish, is used only as the reference it must agree with.
 import numpy as np
 import pytest
 
-from analysis_support import DECIMATION, rig_run
+from analysis_support import NODE_SAMPLE_RATE, rig_run
 from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_NO_SEPARATION,
                                            REGIME_PERIODIC_IMPACTS, ChunkStats, classify)
 from lapping_sim.analysis.contact import (CONTACT_DOUBLE_SIDED, CONTACT_NONE,
@@ -17,7 +17,7 @@ from lapping_sim.analysis.contact import (CONTACT_DOUBLE_SIDED, CONTACT_NONE,
 
 def verdict_of(run, with_counts=False):
     c = run.chunk
-    stats = [ChunkStats(c.steps * run.sample_period / DECIMATION, c.drive_side_impacts,
+    stats = [ChunkStats(c.steps * run.step_seconds, c.drive_side_impacts,
                         c.back_side_impacts, c.peak_force, c.rms_force, c.min_deflection,
                         c.max_deflection)] if with_counts else ()
     return classify(c.deflection / run.backlash, c.force, run.sample_period, c.strobe_x,
@@ -42,6 +42,20 @@ def test_paper_regimes(with_counts):
     assert chaotic.back_side_impacts_per_mesh_cycle > 0.5
     assert chaotic.zero_one_k > 0.9 and chaotic.lyapunov_exponent > 0
     assert chaotic.strobes >= 1000 and chaotic.window_length == pytest.approx(1.55, rel=0.01)
+
+
+def test_paper_regimes_at_the_node_publish_rate():
+    # 20 kHz samples alias the 21 kHz excitation; the strobes and per-step counts carry the verdict
+    quiet, periodic, chaotic = (verdict_of(rig_run(a, sample_rate=NODE_SAMPLE_RATE), True)
+                                for a in (0.0, 10.0, 16.5))
+    assert quiet.regime == REGIME_NO_SEPARATION
+    assert (periodic.regime, periodic.period, periodic.contact_type) == (
+        REGIME_PERIODIC_IMPACTS, 1, CONTACT_SINGLE_SIDED)
+    assert periodic.drive_side_impacts_per_mesh_cycle == pytest.approx(32.0, abs=0.1)
+    assert (chaotic.regime, chaotic.contact_type) == (REGIME_CHAOTIC, CONTACT_DOUBLE_SIDED)
+    assert chaotic.lyapunov_exponent > 0
+    sampled = verdict_of(rig_run(10.0, sample_rate=NODE_SAMPLE_RATE))
+    assert 'samples per impact' in sampled.evidence   # the sample-based count says it is sparse
 
 
 def test_sample_rates_agree_with_per_step_counts():

@@ -38,6 +38,8 @@ REGIME_PERIODIC_IMPACTS = 2
 REGIME_QUASI_PERIODIC = 3
 REGIME_CHAOTIC = 4
 REGIME_TRANSIENT = 5
+SPARSE_SAMPLES_PER_IMPACT = 10.0   # below: impact counts from samples are likely too low
+
 REGIME_NAMES = {REGIME_INSUFFICIENT_DATA: 'insufficient data',
                 REGIME_NO_SEPARATION: 'no separation',
                 REGIME_PERIODIC_IMPACTS: 'periodic impacts',
@@ -141,6 +143,9 @@ def classify(x: ArrayLike, force: ArrayLike, sample_period: float, strobe_x: Arr
     build.note(f'contact {contact.name} (drive {contact.drive_side_rate:.3g}, back '
                f'{contact.back_side_rate:.3g} impacts/mesh cycle over {contact.mesh_cycles:.4g} '
                f'cycles, from {"per-step counts" if contact.source == "counts" else "samples"})')
+    if contact.samples_per_impact < SPARSE_SAMPLES_PER_IMPACT:
+        build.note(f'only {contact.samples_per_impact:.3g} samples per impact: sampled counts '
+                   f'miss short separations, publish the per-step counts')
 
     period_result = None
     if px.size >= settings.period_min_repeats + 1:

@@ -8,6 +8,7 @@ an entry into contact: x rising through +1 (drive side) or falling through -1
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,6 +37,13 @@ class ContactSummary:
     back_side_rate: float           # 1/cycle, back-side impacts per mesh cycle
     separated: bool                 # the teeth left contact at least once
     source: str                     # 'samples' or 'counts'
+    samples: int = 0                # samples judged (0 for counts)
+
+    @property
+    def samples_per_impact(self) -> float:
+        """Sampling density of the impacts (inf without impacts or for counts)."""
+        impacts = self.drive_side_impacts + self.back_side_impacts
+        return self.samples / impacts if self.samples and impacts else math.inf
 
     @property
     def name(self) -> str:
@@ -76,7 +84,7 @@ def contact_from_samples(x: ArrayLike, sample_period: float, mesh_period: float)
     kind = contact_type_of(separated, drive, back, bool(np.any(on_drive)), bool(np.any(on_back)))
     cycles = values.size * dt / t_mesh
     return ContactSummary(kind, drive, back, cycles, drive / cycles, back / cycles, separated,
-                          'samples')
+                          'samples', values.size)
 
 
 def contact_from_deflection(deflection: ArrayLike, backlash: float, sample_period: float,
