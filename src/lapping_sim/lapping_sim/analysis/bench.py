@@ -1,0 +1,106 @@
+"""Cost of the analysis against the simulated time it covers: `python -m lapping_sim.analysis.bench`.
+
+One default window (AnalysisSettings().window_strobes strobes of paper-regimes at
+T_a = 16.5 N m, chaotic, so every stage runs: contact, period search, 0-1 test,
+Rosenstein, Welch) is simulated once, then fed chunk by chunk into an Analyser
+(ingest cost) and classified repeatedly (classify cost). realtime_capacity is
+simulated seconds analysed per wall second on one core when every window is
+classified once: the analyser keeps up with a rig running at R x real time if
+realtime_capacity >= R.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import time
+from typing import Any
+
+from .settings import DEFAULT_SETTINGS, AnalysisSettings
+from .stream import Analyser, chunks_from_rig
+
+SAMPLE_RATE = 20e3          # Hz, the simulator node's default publish_sample_rate
+CHUNK_SECONDS = 0.01        # s simulated per chunk (node: chunk_period 0.01 s x real_time_factor 1)
+AMPLITUDE = 16.5            # N m, chaotic on paper-regimes: the most expensive verdict
+TRANSIENT_SECONDS = 0.2     # s simulated before the window
+
+
+def run_benchmark(sample_rate: float = SAMPLE_RATE, amplitude: float = AMPLITUDE,
+                  rounds: int = 7, settings: AnalysisSettings = DEFAULT_SETTINGS,
+                  preset: str = 'paper-regimes') -> dict[str, Any]:
+    """Figures of one run; times are medians over rounds (wall clock, one core)."""
+    from ..core.presets import load_preset
+    from ..core.rig import LappingRig
+
+    rig = LappingRig(load_preset(preset))
+    rig.amplitude = amplitude
+    decimation = max(1, round(1.0 / (sample_rate * rig.grid.step_seconds)))
+    sample_period = decimation * rig.grid.step_seconds
+    strobe_period = rig.derived.strobe_period
+    rig.advance(rig.steps_for(TRANSIENT_SECONDS), decimation=decimation)
+    window_seconds = (settings.window_strobes + settings.settle_strobes + 2) * strobe_period
+    chunks = []
+    for sequence in range(1, math.ceil(window_seconds / CHUNK_SECONDS) + 1):
+        chunk = rig.advance(rig.steps_for(CHUNK_SECONDS), decimation=decimation)
+        chunks.append(chunks_from_rig(chunk, sequence, sample_period, strobe_period))
+    simulated = len(chunks) * rig.steps_for(CHUNK_SECONDS) * rig.grid.step_seconds
+
+    mesh_period = 1.0 / rig.params.mesh_frequency
+    Analyser(mesh_period, settings).classify()          # imports and first-call costs
+    ingest, classify, verdict = [], [], None
+    for _ in range(max(1, rounds)):
+        analyser = Analyser(mesh_period, settings)
+        start = time.perf_counter()
+        for samples, strobes in chunks:
+            analyser.add_samples(samples)
+            analyser.add_strobes(strobes)
+        ingest.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        verdict = analyser.classify()
+        classify.append(time.perf_counter() - start)
+    assert verdict is not None
+    classify_s = statistics.median(classify)
+    ingest_per_sim_s = statistics.median(ingest) / simulated
+    window = verdict.window_length
+    capacity = window / (classify_s + ingest_per_sim_s * window)
+    return {
+        'classify_ms': classify_s * 1e3,
+        'window_s': window,
+        'window_strobes': verdict.strobes,
+        'samples_per_window': round(window / sample_period),
+        'sample_rate_hz': 1.0 / sample_period,
+        'ingest_ms_per_simulated_s': ingest_per_sim_s * 1e3,
+        'realtime_capacity': capacity,
+        'keeps_up_at_10x': capacity >= 10.0,
+        # shortest simulated time between verdicts that still keeps up at 10x real time
+        'min_refresh_period_at_10x_s': (10.0 * classify_s / (1.0 - 10.0 * ingest_per_sim_s)
+                                        if 10.0 * ingest_per_sim_s < 1.0 else math.inf),
+        'regime': verdict.regime_name,
+        'amplitude_n_m': amplitude,
+    }
+
+
+def report(figures: dict[str, Any]) -> list[str]:
+    """Human-readable lines; the last one is machine-readable key=value pairs."""
+    return [
+        f'window: {figures["window_s"]:.3f} s simulated, {figures["window_strobes"]} strobes, '
+        f'{figures["samples_per_window"]} samples at {figures["sample_rate_hz"]:.0f} Hz, '
+        f'T_a = {figures["amplitude_n_m"]:g} N m ({figures["regime"]})',
+        f'classify: {figures["classify_ms"]:.1f} ms per window; ingest: '
+        f'{figures["ingest_ms_per_simulated_s"]:.2f} ms per simulated second',
+        f'capacity: {figures["realtime_capacity"]:.1f} x real time on one core, classifying each '
+        f'window once ({"keeps" if figures["keeps_up_at_10x"] else "does not keep"} up at 10x; '
+        f'at 10x, verdicts no more often than every {figures["min_refresh_period_at_10x_s"]:.3f} s '
+        f'simulated)',
+        f'classify_ms={figures["classify_ms"]:.2f} window_s={figures["window_s"]:.4f} '
+        f'realtime_capacity={figures["realtime_capacity"]:.2f}',
+    ]
+
+
+def main() -> None:
+    for line in report(run_benchmark()):
+        print(line)
+
+
+if __name__ == '__main__':
+    main()

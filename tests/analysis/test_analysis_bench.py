@@ -1,0 +1,15 @@
+"""The analysis benchmark runs and reports its figures, last line machine-readable."""
+
+import re
+
+from lapping_sim.analysis.bench import report, run_benchmark
+
+
+def test_benchmark_figures_and_report():
+    figures = run_benchmark(rounds=1)
+    assert figures['regime'] == 'chaotic' and figures['window_strobes'] == 1100
+    assert figures['classify_ms'] > 0 and figures['window_s'] > 1.5
+    assert figures['realtime_capacity'] > 0
+    last = report(figures)[-1]
+    match = re.fullmatch(r'classify_ms=([\d.]+) window_s=([\d.]+) realtime_capacity=([\d.]+)', last)
+    assert match and float(match.group(2)) == round(figures['window_s'], 4)
