@@ -67,7 +67,9 @@ NODE_PARAMETERS = (
                   'chunk_period of simulated time', 1e-4, 1000.0),
     NodeParameter('publish_sample_rate', 20000.0, 'Hz',
                   'rate of the published samples in simulated time, rounded to a whole '
-                  'number of integration steps (statistics use every step)', 1.0, 1e9),
+                  'number of integration steps; statistics use every step. The default keeps '
+                  'the DDS load low at 10x real time but is below 2 f_a: the ultrasonic '
+                  'component aliases in the samples', 1.0, 1e9),
     NodeParameter('max_amplitude', 30.0, 'N m', 'commands above it are clamped to it',
                   0.0, 1e5),
     NodeParameter('command_timeout', 0.0, 's',

@@ -168,13 +168,19 @@ class Pace:
         self.restart()
 
     def restart(self):
-        self.last, self.running = time.monotonic(), False
+        self.last, self.running, self.owed = time.monotonic(), False, 0.0
 
     def periods(self, now, period):
-        """Chunk periods this tick stands for: rcl skips the periods a late timer missed."""
-        late = round((now - self.last) / period)
-        self.overruns += max(0, late - 1)
-        return min(MAX_CATCH_UP, max(1, late)) if self.running else 1
+        """Chunk periods this tick stands for: rcl skips the periods a late timer missed, so
+        wall time owed to the simulation is carried (capped at MAX_CATCH_UP periods)."""
+        elapsed = (now - self.last) / period
+        self.overruns += max(0, round(elapsed) - 1)
+        if not self.running:
+            return 1
+        self.owed = min(self.owed + elapsed, MAX_CATCH_UP)
+        periods = max(1, round(self.owed))
+        self.owed -= periods
+        return periods
 
     def ran(self, now, running, sim_seconds):
         if running:

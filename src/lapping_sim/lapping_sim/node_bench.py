@@ -1,0 +1,195 @@
+"""Benchmark of the simulator node over real DDS: `python -m lapping_sim.node_bench`.
+
+Starts the installed `simulator` executable (found like `ros2 run` finds it) in a
+subprocess on a private ROS domain and measures, in one run, with a probe node that
+subscribes to the force and deflection topics like a recorder:
+
+1. the node's CPU share at real-time factor 1 (from /proc/<pid>/stat);
+2. command-to-effect latency: wall time from publishing an amplitude command to
+   receiving the first chunk that carries it (p50, p99 over --commands commands);
+3. the highest real-time factor sustained with publishing at the default sample
+   rate: the factor is raised at run time through the parameter service; a factor
+   is sustained when simulated time (chunk stamps) advances at >= 95 % of it with
+   no sequence gap.
+
+Prints the figures, then one JSON line with all of them.
+"""
+
+import argparse
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import rclpy
+from ament_index_python.packages import get_package_prefix
+from lapping_msgs.msg import LappingForce, MeshDeflection
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter, parameter_value_to_python
+from rclpy.parameter_client import AsyncParameterClient
+from std_msgs.msg import Float64
+
+from . import qos
+
+FACTORS = (1, 2, 5, 10, 15, 20, 25, 30, 40, 50, 60, 80, 100)
+
+
+def simulator_executable():
+    return os.path.join(get_package_prefix('lapping_sim'), 'lib', 'lapping_sim', 'simulator')
+
+
+def cpu_seconds(pid):
+    with open(f'/proc/{pid}/stat') as f:
+        fields = f.read().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')  # utime + stime
+
+
+class Probe:
+    def __init__(self, domain_id):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.node = rclpy.create_node('node_bench_probe', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.forces = []
+        self.node.create_subscription(
+            LappingForce, 'lapping/force', lambda m: self.forces.append((time.monotonic(), m)),
+            qos.DATA)
+        self.node.create_subscription(MeshDeflection, 'lapping/deflection', lambda m: None,
+                                      qos.DATA)
+        self.command = self.node.create_publisher(Float64, 'lapping/ultrasonic_amplitude',
+                                                  qos.COMMAND)
+        self.parameters = AsyncParameterClient(self.node, '/simulator')
+
+    def spin_until(self, predicate, timeout):
+        end = time.monotonic() + timeout
+        while not predicate():
+            if time.monotonic() > end:
+                raise TimeoutError('the simulator did not answer in time')
+            self.executor.spin_once(timeout_sec=0.01)
+
+    def spin_for(self, seconds):
+        end = time.monotonic() + seconds
+        while (left := end - time.monotonic()) > 0:
+            self.executor.spin_once(timeout_sec=min(0.01, left))
+
+    def set(self, **values):
+        future = self.parameters.set_parameters([Parameter(k, value=v) for k, v in values.items()])
+        self.spin_until(future.done, 30.0)
+        results = future.result().results
+        if not all(r.successful for r in results):
+            raise RuntimeError(f'parameters refused: {[r.reason for r in results]}')
+
+    def get(self, name):
+        future = self.parameters.get_parameters([name])
+        self.spin_until(future.done, 30.0)
+        return parameter_value_to_python(future.result().values[0])
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+def measure_cpu(probe, pid, seconds):
+    probe.spin_for(1.0)
+    cpu0, wall0 = cpu_seconds(pid), time.monotonic()
+    probe.spin_for(seconds)
+    return (cpu_seconds(pid) - cpu0) / (time.monotonic() - wall0)
+
+
+def measure_latency(probe, count, chunk_period):
+    latencies = []
+    for i in range(count):
+        value = 1.0 + 0.125 * (i % 64)   # exact in binary; consecutive values differ
+        start = len(probe.forces)
+        sent = time.monotonic()
+        probe.command.publish(Float64(data=value))
+        probe.spin_until(lambda: any(m.ultrasonic_amplitude == value
+                                     for _, m in probe.forces[start:]), 10.0)
+        arrived = next(t for t, m in probe.forces[start:] if m.ultrasonic_amplitude == value)
+        latencies.append(arrived - sent)
+        probe.spin_for(random.uniform(0.0, chunk_period))   # sample every phase of the timer
+    return np.array(latencies)
+
+
+def achieved_factor(probe, factor, window):
+    probe.set(real_time_factor=float(factor))
+    probe.spin_for(1.0)   # settle
+    start = len(probe.forces)
+    probe.spin_for(window)
+    received = probe.forces[start:]
+    wall = np.array([t for t, _ in received])
+    sim = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for _, m in received])
+    sequences = np.array([m.sequence for _, m in received])
+    gaps = int(np.sum(np.diff(sequences) != 1)) if len(sequences) > 1 else -1
+    if len(wall) < 3:
+        return 0.0, gaps
+    return float(np.polyfit(wall, sim, 1)[0]), gaps
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog='python -m lapping_sim.node_bench',
+                                     description=__doc__.split('\n\n')[0])
+    parser.add_argument('--factors', default=','.join(map(str, FACTORS)),
+                        help='real-time factors to try, in increasing order')
+    parser.add_argument('--window', type=float, default=3.0, help='wall s per factor')
+    parser.add_argument('--commands', type=int, default=100, help='latency samples')
+    parser.add_argument('--cpu-seconds', type=float, default=5.0)
+    parser.add_argument('--domain-id', type=int, default=100 + os.getpid() % 100)
+    args = parser.parse_args(argv)
+    env = dict(os.environ, ROS_DOMAIN_ID=str(args.domain_id))
+    log = tempfile.TemporaryFile('w+')
+    proc = subprocess.Popen([simulator_executable(), '--ros-args', '-r', '__node:=simulator',
+                             '-p', 'real_time_factor:=1.0'], env=env, stdout=log, stderr=log)
+    probe = Probe(args.domain_id)
+    try:
+        probe.spin_until(lambda: len(probe.forces) > 10, 60.0)
+        probe.spin_until(probe.parameters.services_are_ready, 30.0)
+        chunk_period = probe.get('chunk_period')
+        rate = 1.0 / probe.forces[-1][1].sample_period
+        cpu = measure_cpu(probe, proc.pid, args.cpu_seconds)
+        print(f'CPU at real-time factor 1: {100 * cpu:.1f} % of one core')
+        latency = measure_latency(probe, args.commands, chunk_period)
+        p50, p99 = np.percentile(latency, 50), np.percentile(latency, 99)
+        print(f'command-to-effect latency over {len(latency)} commands: p50 {1e3 * p50:.2f} ms, '
+              f'p99 {1e3 * p99:.2f} ms, max {1e3 * latency.max():.2f} ms '
+              f'(chunk period {1e3 * chunk_period:g} ms)')
+        best, tried = 0.0, []
+        for factor in (float(f) for f in args.factors.split(',')):
+            achieved, gaps = achieved_factor(probe, factor, args.window)
+            ok = achieved >= 0.95 * factor and gaps == 0
+            tried.append({'factor': factor, 'achieved': round(achieved, 3), 'gaps': gaps})
+            print(f'real-time factor {factor:g}: achieved {achieved:.3f}, sequence gaps {gaps}'
+                  f' -> {"sustained" if ok else "NOT sustained"}')
+            if not ok:
+                break
+            best = factor
+        print(f'highest real-time factor sustained: {best:g} '
+              f'(publishing at {rate:.6g} Hz samples)')
+        print(json.dumps({'max_real_time_factor': best, 'latency_p50_ms': round(1e3 * p50, 3),
+                          'latency_p99_ms': round(1e3 * p99, 3),
+                          'chunk_period_ms': 1e3 * chunk_period,
+                          'cpu_share_at_real_time': round(cpu, 4), 'sample_rate_hz': rate,
+                          'factors': tried}))
+        return 0
+    finally:
+        probe.close()
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+        if proc.returncode != 0:
+            log.seek(0)
+            print(f'simulator exited with {proc.returncode}:', log.read()[-2000:], file=sys.stderr)
+        log.close()
+
+
+if __name__ == '__main__':
+    sys.exit(main())
