@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from lapping_msgs.msg import LappingForce
 from lapping_msgs.srv import Step
 from rosgraph_msgs.msg import Clock
@@ -10,6 +11,7 @@ from std_srvs.srv import Trigger
 from lapping_sim import qos
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
+from node_harness import Simulator, diagnostics_values
 
 CHUNK_PERIOD, RTF = 0.01, 1.0
 
@@ -27,8 +29,9 @@ def rig(ros, start_simulator):
     """A free-running node on the paper-table preset, with one rig parameter overridden."""
     forces = ros.collect(LappingForce, 'lapping/force')
     clock = ros.collect(Clock, '/clock', qos.CLOCK)
+    # real_time_factor given as an integer on the command line: taken as the float 1.0
     sim = start_simulator('-p', 'preset:=paper-table', '-p', 'teeth_1:=30',
-                          '-p', f'chunk_period:={CHUNK_PERIOD}', '-p', f'real_time_factor:={RTF}')
+                          '-p', f'chunk_period:={CHUNK_PERIOD}', '-p', 'real_time_factor:=1')
     assert ros.spin_until(lambda: len(forces) > 3 and clock), sim.output()
     return sim, forces, clock
 
@@ -136,3 +139,36 @@ def test_a_valid_physical_change_rebuilds_the_rig_at_the_current_state(rig, ros)
         assert stamp(b) == pytest.approx(stamp(a) + len(a.force) * a.sample_period, abs=2e-9)
     assert ros.get_parameters(sim.node_name, 'damping_ratio', 'real_time_factor') == [0.05, 2.0]
     assert 'rig rebuilt' in sim.output()
+
+
+def test_a_factor_it_cannot_sustain_is_reported_not_hidden(rig, ros):
+    sim, forces, _ = rig
+    diagnostics = ros.collect(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
+    assert ros.set_parameters(sim.node_name, real_time_factor=300.0)[0].successful
+    try:
+        def warned():
+            return any(diagnostics_values(m)[0].level == DiagnosticStatus.WARN
+                       and 'cannot keep up' in diagnostics_values(m)[0].message
+                       for _, m in diagnostics)
+        assert ros.spin_until(warned, 20.0)
+        assert 'cannot keep up' in sim.output()
+    finally:
+        assert ros.set_parameters(sim.node_name, real_time_factor=RTF)[0].successful
+    count = len(forces)
+    assert ros.spin_until(lambda: len(forces) > count + 5, 10.0)
+
+
+@pytest.mark.parametrize('args, named', [
+    (('-p', 'backlash:=0.0'), 'backlash'),
+    (('-p', 'preset:=no-such-preset'), 'no-such-preset'),
+    (('-p', 'teeth_1:=0'), 'teeth_1'),
+])
+def test_bad_start_up_parameters_stop_the_node_with_a_reason(tmp_path, args, named):
+    sim = Simulator(tmp_path / 'simulator.log', *args)
+    try:
+        sim.proc.wait(60)
+    finally:
+        sim.stop()
+    assert sim.proc.returncode == 2, sim.output()
+    assert named in sim.output()
+    assert 'Traceback' not in sim.output()

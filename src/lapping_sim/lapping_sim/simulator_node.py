@@ -5,9 +5,10 @@ real_time_factor x chunk_period of simulated time with the core (whole steps,
 the remainder carried to the next chunk so time does not drift), carrying the
 state, and publishes the chunk. A tick that comes late by whole periods (rcl
 skips the periods a late timer missed) integrates them too, up to
-MAX_CATCH_UP; beyond that simulated time falls behind, and /diagnostics says
-so (WARN, achieved real-time factor, overruns). Choices, so that consumers
-can rely on them:
+MAX_CATCH_UP, while a chunk takes less than a period to compute; beyond that
+simulated time falls behind, and /diagnostics says so (WARN, achieved
+real-time factor, overruns), as does a throttled log warning. Choices, so
+that consumers can rely on them:
 
 * header.stamp of force / deflection: simulated time of the chunk's first
   sample (sample k at stamp + k sample_period; samples sit on global step
@@ -168,14 +169,15 @@ class Pace:
         self.restart()
 
     def restart(self):
-        self.last, self.running, self.owed = time.monotonic(), False, 0.0
+        self.last, self.running, self.owed, self.busy = time.monotonic(), False, 0.0, 0.0
 
     def periods(self, now, period):
         """Chunk periods this tick stands for: rcl skips the periods a late timer missed, so
         wall time owed to the simulation is carried (capped at MAX_CATCH_UP periods)."""
         elapsed = (now - self.last) / period
         self.overruns += max(0, round(elapsed) - 1)
-        if not self.running:
+        if not self.running or self.busy > period:   # no headroom: catching up cannot work
+            self.owed = 0.0
             return 1
         self.owed = min(self.owed + elapsed, MAX_CATCH_UP)
         periods = max(1, round(self.owed))
@@ -183,10 +185,11 @@ class Pace:
         return periods
 
     def ran(self, now, running, sim_seconds):
+        """Record a tick that started at now (steady clock)."""
         if running:
             self.sim += sim_seconds
             self.wall += (now - self.last) if self.running else 0.0
-        self.running, self.last = running, now
+        self.running, self.last, self.busy = running, now, time.monotonic() - now
 
     def rates(self):
         """(wall s of the window, real-time factor over the window, over the whole run)."""
