@@ -60,3 +60,16 @@ def test_bench_ends_with_a_machine_readable_line():
                             'sim_seconds_per_wall_second'}
     assert float(figures['ratio']) == pytest.approx(
         float(figures['scipy_ns_per_step']) / float(figures['kernel_ns_per_step']), rel=1e-3)
+
+
+def test_sweep_writes_diagram_and_data_with_regimes_from_the_data(tmp_path):
+    result = lapping_sim('sweep', '--amplitude', '10:16:3', '--out', str(tmp_path))
+    assert (tmp_path / 'sweep.png').stat().st_size > 20_000
+    data = np.load(tmp_path / 'sweep.npz', allow_pickle=True)
+    assert sorted(set(data['direction'])) == ['down', 'up']
+    verdict = {(d, a): r for d, a, r in zip(data['direction'], data['amplitude'], data['regime'])}
+    for direction in ('up', 'down'):
+        assert verdict[direction, 10.0] == 2 and verdict[direction, 16.0] == 4   # periodic, chaotic
+    chaotic = data['regime'] == 4
+    assert np.all((data['tangent_lyapunov'] > 0) == chaotic)
+    assert 'sweep: 6/6 points' in result.stderr

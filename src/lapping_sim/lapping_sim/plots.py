@@ -106,3 +106,45 @@ def plot_analysis(segments: Sequence, verdicts: Sequence, directory: str | Path)
     fig.savefig(paths[-1], dpi=100)
     plt.close(fig)
     return paths
+
+
+REGIME_COLOURS = ['lightgrey', 'tab:blue', 'tab:green', 'tab:olive', 'tab:red', 'khaki']
+
+
+def plot_sweep(points: Sequence, path: str | Path, title: str = '') -> Path:
+    """Bifurcation diagram (strobe x against T_a), Lyapunov exponents and the regime strip."""
+    fig, (top, middle, strip) = plt.subplots(3, 1, figsize=(12, 9), sharex=True,
+                                             gridspec_kw={'height_ratios': [3, 2, 0.6]})
+    for direction, colour in (('up', 'tab:blue'), ('down', 'tab:orange')):
+        branch = [p for p in points if p.direction == direction]
+        for p in branch:
+            top.plot(np.full(p.strobe_x.size, p.amplitude), p.strobe_x, '.', ms=1.5, color=colour, alpha=0.5)
+        middle.plot([p.amplitude for p in branch], [p.tangent_lyapunov for p in branch], '-',
+                    color=colour, label=f'tangent dynamics, sweep {direction}')
+        middle.plot([p.amplitude for p in branch], [p.data_lyapunov for p in branch], '.',
+                    color=colour, label=f'from data, sweep {direction}')
+        row = 0 if direction == 'up' else 1
+        for p in branch:
+            strip.add_patch(plt.Rectangle((p.amplitude - 0.5 * _spacing(points), row), _spacing(points),
+                                          1, color=REGIME_COLOURS[p.regime]))
+    top.set(ylabel='x at strobe', title=title or 'bifurcation diagram (one mesh cycle strobe)')
+    for edge in (-1, 1):
+        top.axhline(edge, color='grey', lw=0.6, ls='--')
+    middle.axhline(0, color='black', lw=0.6)
+    middle.set(ylabel='largest Lyapunov exponent (1/s)')
+    middle.legend(fontsize=8)
+    strip.set(ylim=(0, 2), yticks=[0.5, 1.5], yticklabels=['up', 'down'], xlabel='T_a (N m)')
+    names = ['insufficient', 'no separation', 'periodic impacts', 'quasi-periodic', 'chaotic', 'transient']
+    strip.legend(handles=[plt.Rectangle((0, 0), 1, 1, color=c) for c in REGIME_COLOURS], labels=names,
+                 ncol=6, fontsize=8, loc='upper center', bbox_to_anchor=(0.5, -0.9))
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _spacing(points: Sequence) -> float:
+    amplitudes = sorted({p.amplitude for p in points})
+    return min(np.diff(amplitudes)) if len(amplitudes) > 1 else 1.0

@@ -73,6 +73,32 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from ..plots import plot_sweep
+    from ..sweep import parse_range, sweep
+    try:
+        amplitudes = parse_range(args.amplitude)
+    except ValueError as error:
+        raise ParameterError('--amplitude', args.amplitude, str(error)) from None
+    params = rig_from(args).params
+    _log(f'sweep: {len(amplitudes)} amplitudes up and down on two processes...')
+    points = sweep(params, amplitudes, args.transient, args.window,
+                   lambda done, total: _log(f'sweep: {done}/{total} points'))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(out / 'sweep.npz', **{
+        name: np.array([getattr(p, name) for p in points])
+        for name in ('amplitude', 'direction', 'tangent_lyapunov', 'data_lyapunov', 'regime', 'period')},
+        strobe_x=np.array([p.strobe_x for p in points], dtype=object))
+    for p in points:
+        print(f'{p.direction:>4} T_a={p.amplitude:7.3f} N m  {p.regime_name:<18} period {p.period:<3} '
+              f'contact {p.contact_name:<13} tangent {p.tangent_lyapunov:+9.4g} 1/s '
+              f'data {p.data_lyapunov:+9.4g} 1/s')
+    print(f'plot: {plot_sweep(points, out / "sweep.png", f"{args.preset}: bifurcation sweep")}')
+    print(f'data: {out / "sweep.npz"}')
+    return 0
+
+
 def _rig_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--preset', default=DEFAULT_PRESET, choices=preset_names(),
                         help=f'shipped parameter set (default {DEFAULT_PRESET})')
@@ -106,6 +132,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--duration', type=float, default=0.2, help='simulated seconds kept per amplitude')
     p.add_argument('--plot-dir', help='write scenario.png here')
     p.set_defaults(func=cmd_demo)
+    p = sub.add_parser('sweep', help='bifurcation sweep over T_a, classified point by point',
+                       description='Sweep T_a up and down (continuing the state), classify each '
+                                   'point with the analyser\'s algorithm; write sweep.png and sweep.npz.')
+    _rig_options(p)
+    p.add_argument('--amplitude', default='0:20:0.1', help='start:stop:step in N m (default 0:20:0.1)')
+    p.add_argument('--window', type=float, default=1.7, help='simulated seconds analysed per point')
+    p.add_argument('--out', default='sweep', help='output directory (default ./sweep)')
+    p.set_defaults(func=cmd_sweep)
     p = sub.add_parser('bench', help='kernel ns per step against scipy RK45, side by side',
                        description='Measure the kernel against scipy solve_ivp RK45 in one run.')
     p.add_argument('--preset', default=DEFAULT_PRESET, choices=preset_names())
