@@ -290,7 +290,9 @@ class SimulatorNode(Node):
     def on_step(self, request, response):
         response.success = (self.paused or self.settings['lockstep']) and not self.failed
         for _ in range(request.chunks if response.success else 0):
-            self.advance_chunk()
+            response.success = self.advance_chunk().status == 0
+            if not response.success:
+                break
         self.publish_clock()
         response.message = 'ok' if response.success else (
             'integration failed: reset first' if self.failed else 'step needs pause or lockstep')
