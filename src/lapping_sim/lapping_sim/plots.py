@@ -38,12 +38,7 @@ def plot_runs(runs: Sequence, path: str | Path, title: str = '') -> Path:
         ax.ticklabel_format(useOffset=False)
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def _at_least(ax, xs, ys, span: float) -> None:
@@ -137,14 +132,18 @@ def plot_sweep(points: Sequence, path: str | Path, title: str = '') -> Path:
     names = ['insufficient', 'no separation', 'periodic impacts', 'quasi-periodic', 'chaotic', 'transient']
     strip.legend(handles=[plt.Rectangle((0, 0), 1, 1, color=c) for c in REGIME_COLOURS], labels=names,
                  ncol=6, fontsize=8, loc='upper center', bbox_to_anchor=(0.5, -0.9))
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def _spacing(points: Sequence) -> float:
     amplitudes = sorted({p.amplitude for p in points})
     return min(np.diff(amplitudes)) if len(amplitudes) > 1 else 1.0
+
+
+def _save(fig, path: str | Path, dpi: int = 110) -> Path:
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
