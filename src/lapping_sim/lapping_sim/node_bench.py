@@ -141,7 +141,8 @@ def main(argv=None):
     parser.add_argument('--window', type=float, default=3.0, help='wall s per factor')
     parser.add_argument('--commands', type=int, default=100, help='latency samples')
     parser.add_argument('--cpu-seconds', type=float, default=5.0)
-    parser.add_argument('--domain-id', type=int, default=100 + os.getpid() % 100)
+    parser.add_argument('--domain-id', type=int, default=201 + os.getpid() % 31,
+                        help='private ROS domain of the run (default: 201..231 by pid)')
     args = parser.parse_args(argv)
     env = dict(os.environ, ROS_DOMAIN_ID=str(args.domain_id))
     log = tempfile.TemporaryFile('w+')

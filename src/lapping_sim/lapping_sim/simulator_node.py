@@ -176,11 +176,12 @@ class Pace:
         wall time owed to the simulation is carried (capped at MAX_CATCH_UP periods)."""
         elapsed = (now - self.last) / period
         self.overruns += max(0, round(elapsed) - 1)
-        if not self.running or self.busy > period:   # no headroom: catching up cannot work
+        if not self.running:
             self.owed = 0.0
             return 1
         self.owed = min(self.owed + elapsed, MAX_CATCH_UP)
-        periods = max(1, round(self.owed))
+        # a chunk that took longer than a period leaves no headroom: catch up later, if ever
+        periods = 1 if self.busy > period else max(1, round(self.owed))
         self.owed -= periods
         return periods
 
