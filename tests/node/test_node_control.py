@@ -172,3 +172,16 @@ def test_bad_start_up_parameters_stop_the_node_with_a_reason(tmp_path, args, nam
     assert sim.proc.returncode == 2, sim.output()
     assert named in sim.output()
     assert 'Traceback' not in sim.output()
+
+
+def test_parameters_carry_descriptors_from_the_core(rig, ros):
+    client = ros._client(rig[0].node_name)
+    future = client.describe_parameters(['backlash', 'teeth_1', 'te_kind', 'preset'])
+    assert ros.spin_until(future.done, 30.0)
+    backlash, teeth, te_kind, preset = future.result().descriptors
+    assert '[m]' in backlash.description and 'backlash' in backlash.description
+    assert (backlash.floating_point_range[0].from_value,
+            backlash.floating_point_range[0].to_value) == (0.0, 0.1)
+    assert (teeth.integer_range[0].from_value, teeth.integer_range[0].to_value) == (1, 500)
+    assert 'parabolic' in te_kind.additional_constraints
+    assert preset.read_only
