@@ -1,0 +1,166 @@
+"""Helpers of the bag tests: processes started as `ros2 run` would, and two independent readers.
+
+Readers: rosbags (rosbags.rosbag2.Reader, a typestore with the project's types registered
+from their .msg files) and the mcap library (make_reader + mcap_ros2's decoder, which
+decodes with the schema text stored in the file). Neither shares code with the writer.
+
+Each test session uses its own ROS domain so that other ROS processes (other test
+suites running at the same time) cannot interfere: 200..232, a range the node tests
+(10..99) and the analyser tests (100..199) do not use; 232 is the largest domain id
+Fast DDS's port mapping allows.
+"""
+
+import glob
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+from ros_run import find_executable
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(os.path.dirname(HERE))
+MSG_DIR = os.path.join(REPO, 'src', 'lapping_msgs', 'msg')
+DOMAIN_ID = int(os.environ.get('LAPPING_BAG_TEST_DOMAIN_ID', 0)) or 200 + os.getpid() % 33
+DATA_TOPICS = ['/lapping/force', '/lapping/deflection', '/lapping/poincare']
+
+
+def ros_env(**extra):
+    return dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN_ID), PYTHONUNBUFFERED='1', **extra)
+
+
+class Proc:
+    """A subprocess with stdout and stderr in files under a test's tmp_path."""
+
+    def __init__(self, args, log_dir, name, preexec_fn=None, env=None):
+        self.stdout_path = os.path.join(log_dir, f'{name}.out')
+        self.stderr_path = os.path.join(log_dir, f'{name}.err')
+        self._out, self._err = open(self.stdout_path, 'w'), open(self.stderr_path, 'w')
+        self.proc = subprocess.Popen(args, env=env or ros_env(), stdout=self._out,
+                                     stderr=self._err, preexec_fn=preexec_fn)
+
+    @property
+    def pid(self):
+        return self.proc.pid
+
+    def alive(self):
+        return self.proc.poll() is None
+
+    def send(self, sig):
+        if self.alive():
+            self.proc.send_signal(sig)
+
+    def wait(self, timeout=30):
+        try:
+            return self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait(5)
+            raise
+
+    def stop(self, sig=signal.SIGINT, timeout=30):
+        self.send(sig)
+        rc = self.wait(timeout)
+        self.close()
+        return rc
+
+    def close(self):
+        if self.alive():
+            self.proc.kill()
+            self.proc.wait(5)
+        self._out.close()
+        self._err.close()
+
+    def stdout(self):
+        with open(self.stdout_path) as f:
+            return f.read()
+
+    def stderr(self):
+        with open(self.stderr_path) as f:
+            return f.read()
+
+    def wait_for_output(self, text, timeout=60, stream='stderr'):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if text in (self.stderr() if stream == 'stderr' else self.stdout()):
+                return True
+            if not self.alive():
+                return text in (self.stderr() if stream == 'stderr' else self.stdout())
+            time.sleep(0.05)
+        return False
+
+
+def start_recorder(tmp_path, output, *params, name='recorder', preexec_fn=None):
+    args = [find_executable('lapping_sim', 'recorder'), '--ros-args', '-p', f'output:={output}']
+    for p in params:
+        args += ['-p', p]
+    return Proc(args, str(tmp_path), name, preexec_fn=preexec_fn)
+
+
+def start_publisher(tmp_path, *args, name='publisher'):
+    return Proc([sys.executable, os.path.join(HERE, 'publisher.py'), *args], str(tmp_path), name)
+
+
+def published_counts(publisher):
+    for line in publisher.stdout().splitlines():
+        if line.startswith('{'):
+            return json.loads(line)['published']
+    raise AssertionError(f'publisher printed no counts:\n{publisher.stdout()}\n'
+                         f'{publisher.stderr()}')
+
+
+def wait_until(predicate, timeout=60, period=0.05):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(period)
+    return predicate()
+
+
+def typestore():
+    """rosbags' Kilted typestore plus the project's types from their .msg files."""
+    store = get_typestore(Stores.ROS2_KILTED)
+    types = {}
+    for path in sorted(glob.glob(os.path.join(MSG_DIR, '*.msg'))):
+        name = os.path.splitext(os.path.basename(path))[0]
+        with open(path) as f:
+            types.update(get_types_from_msg(f.read(), f'lapping_msgs/msg/{name}'))
+    store.register(types)
+    return store
+
+
+def read_rosbags(bag_dir):
+    """{topic: [(log_time, decoded message)]} and the connections, read with rosbags."""
+    store = typestore()
+    out = {}
+    with Reader(bag_dir) as reader:
+        connections = {c.topic: c for c in reader.connections}
+        for conn, log_time, raw in reader.messages():
+            out.setdefault(conn.topic, []).append(
+                (log_time, store.deserialize_cdr(raw, conn.msgtype)))
+    return out, connections
+
+
+def read_mcap(path):
+    """{topic: [(log_time, decoded message)]} and the summary of one MCAP file, read with the
+    mcap library and mcap_ros2's decoder (types from the schema text in the file)."""
+    out = {}
+    with open(path, 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        header = reader.get_header()
+        for _, channel, message, decoded in reader.iter_decoded_messages():
+            out.setdefault(channel.topic, []).append((message.log_time, decoded))
+    return out, summary, header
+
+
+def sequences(messages):
+    return [m.sequence for _, m in messages]
