@@ -29,6 +29,8 @@ setup(
             'simulator = lapping_sim.simulator_node:main',
             'analyser = lapping_sim.analyser_node:main',
             'lapping-analyse = lapping_sim.cli.analyse:main',
+            'recorder = lapping_sim.recorder_node:main',
+            'lapping-bag = lapping_sim.cli.bag:main',
         ],
     },
 )

@@ -11,8 +11,8 @@ from rclpy.serialization import serialize_message
 from lapping_sim.bag import schema
 from lapping_sim.bag.cdr import align, header_sequence, header_sequence_offset
 from lapping_sim.bag.errors import CdrError, DefinitionNotFoundError
-from lapping_sim.bag.qos import (INFINITE_NS, parse_profiles, profile_dict, profiles_yaml,
-                                 request_policies)
+from lapping_sim.bag.qos import (INFINITE_NS, offered, parse_profiles, profile_dict,
+                                 profiles_yaml, request_policies)
 from lapping_sim.bag.stats import TopicCounter
 
 from bag_harness import MSG_DIR, typestore
@@ -156,6 +156,20 @@ def test_profile_dict_of_rclpy_and_endpoint_like_profiles():
     assert e['deadline'] == {'sec': 9223372036, 'nsec': 854775807}
     assert parse_profiles(profiles_yaml([e, p])) == [e, p]
     assert profiles_yaml([]) == '' and parse_profiles('') == []
+
+
+def test_offered_from_endpoint_infos():
+    def endpoint(type_name, reliability, hash_text):
+        profile = QoSProfile(depth=5, reliability=reliability)
+        return types.SimpleNamespace(topic_type=type_name, qos_profile=profile,
+                                     topic_type_hash=hash_text)
+    infos = [endpoint('pkg/msg/A', ReliabilityPolicy.RELIABLE, 'RIHS01_aa'),
+             endpoint('pkg/msg/B', ReliabilityPolicy.RELIABLE, 'RIHS01_bb'),
+             endpoint('pkg/msg/A', ReliabilityPolicy.BEST_EFFORT, 'RIHS01_aa')]
+    type_name, profiles, type_hash = offered(infos)
+    assert (type_name, type_hash) == ('pkg/msg/A', 'RIHS01_aa')
+    assert [p['reliability'] for p in profiles] == ['reliable', 'best_effort']
+    assert offered([endpoint('pkg/msg/A', ReliabilityPolicy.RELIABLE, 'INVALID')])[2] == ''
 
 
 def test_request_policies_like_rosbag2():

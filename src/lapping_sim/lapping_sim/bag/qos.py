@@ -89,6 +89,17 @@ def parse_profiles(text):
     return list(items or [])
 
 
+def offered(endpoints):
+    """(type, profile dicts, RIHS01 hash or '') of a topic's publishers, from endpoint infos
+    like rclpy's TopicEndpointInfo; publishers of a type other than the first one's are left
+    out."""
+    type_name = endpoints[0].topic_type
+    same = [e for e in endpoints if e.topic_type == type_name]
+    type_hash = str(same[0].topic_type_hash)
+    return (type_name, [profile_dict(e.qos_profile) for e in same],
+            type_hash if type_hash.startswith('RIHS') else '')
+
+
 def request_policies(profiles):
     """(reliability, durability) a recorder requests to match every offered profile, as
     rosbag2 does: reliable only if all publishers are, transient_local only if all are."""

@@ -1,0 +1,137 @@
+"""The recorder node (`ros2 run lapping_sim recorder`): topics into a rosbag2 MCAP bag.
+
+Parameters: topics, output (bag directory, refused if it exists), max_bag_size (bytes),
+max_bag_duration (s; 0: no split), compression (zstd | none), flush_period (s: the open
+chunk is written that often, so a SIGKILL loses at most that much). A topic is subscribed
+once a publisher appears, with the publishers' reliability/durability (as rosbag2 adapts
+them), raw: bytes written as received, receive time as log time, the publisher's source
+timestamp as publish time. Sequence gaps go to /diagnostics (1 Hz) and stdout at exit.
+"""
+
+import functools
+import importlib
+import sys
+import time
+from datetime import datetime
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import ParameterDescriptor
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from .bag import BagError, BagWriter, BagWriteError
+from .bag.qos import offered, request_policies
+from .bag.schema import split_type
+from .bag.stats import Reception
+
+DEFAULT_TOPICS = ['/lapping/force', '/lapping/deflection', '/lapping/poincare', '/lapping/regime',
+                  '/lapping/ultrasonic_amplitude', '/clock', '/diagnostics']
+DEPTH = 1000            # subscription history: a burst the callbacks fall behind on is kept
+DISCOVERY_PERIOD = 0.5  # s
+
+
+class Recorder(Node):
+    def __init__(self):
+        super().__init__('recorder')
+        anytype = ParameterDescriptor(dynamic_typing=True)
+        self.declare_parameter('topics', DEFAULT_TOPICS)
+        p = {name: self.declare_parameter(name, default, anytype).value for name, default in (
+            ('output', ''), ('max_bag_size', 0), ('max_bag_duration', 0.0),
+            ('compression', 'zstd'), ('flush_period', 1.0))}
+        if not float(p['flush_period']) > 0:
+            raise ValueError(f'flush_period {p["flush_period"]}: must be > 0 s')
+        output = str(p['output']) or datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
+        self.bag = BagWriter(output, max_bag_size=int(p['max_bag_size']),
+                             max_bag_duration=float(p['max_bag_duration']),
+                             compression=str(p['compression'])).start()
+        self.pending = set(self.get_parameter('topics').value)
+        self.reception = Reception()
+        self.diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_timer(DISCOVERY_PERIOD, self.discover)
+        self.create_timer(float(p['flush_period']), self.bag.flush)
+        self.create_timer(1.0, self.publish_diagnostics)
+        self.discover()
+
+    def discover(self):
+        for topic in sorted(self.pending):
+            infos = self.get_publishers_info_by_topic(topic)
+            if infos:
+                self.subscribe(topic, infos)
+
+    def subscribe(self, topic, infos):
+        self.pending.discard(topic)
+        type_name, profiles, type_hash = offered(infos)
+        try:
+            self.bag.register(topic, type_name, qos=profiles, type_hash=type_hash)
+            package, name = split_type(type_name)
+            msg_class = getattr(importlib.import_module(f'{package}.msg'), name)
+        except BagWriteError:
+            raise
+        except (BagError, ImportError, AttributeError, ValueError) as exc:
+            return self.get_logger().error(f'not recording {topic}: {exc}')
+        reliability, durability = request_policies(profiles)
+        qos = QoSProfile(depth=DEPTH, reliability=ReliabilityPolicy[reliability.upper()],
+                         durability=DurabilityPolicy[durability.upper()])
+        self.reception.add_topic(topic, type_name, self.bag.topics[topic].schema_text)
+        self.create_subscription(msg_class, topic, functools.partial(self.on_message, topic), qos,
+                                 raw=True)
+        self.get_logger().info(f'recording {topic} ({type_name}, {reliability}, {durability})')
+
+    def on_message(self, topic, data, info):
+        received = info['received_timestamp'] or time.time_ns()
+        self.bag.add(topic, data, received, info['source_timestamp'] or received,
+                     info.get('publication_sequence_number') or 0)
+        self.reception.update(topic, data)
+
+    def rows(self):
+        return self.reception.rows(self.pending, self.bag.path, self.bag.current_file,
+                                   self.bag.bytes_written, self.bag.error)
+
+    def publish_diagnostics(self):
+        msg = DiagnosticArray(status=[DiagnosticStatus(
+            level=bytes([level]), name=name, message=text, hardware_id='lapping_sim',
+            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+            for name, level, text, values in self.rows()])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.diagnostics.publish(msg)
+
+    def close(self):
+        """Finish the bag and print what was received and missed per topic."""
+        try:
+            meta = self.bag.finish()
+        finally:
+            print('\n'.join(f'{name}: {text}' for name, _, text, _ in self.rows()), flush=True)
+        if self.bag.error is None:
+            print(f'recorder: wrote {meta.message_count} messages to {self.bag.path} '
+                  f'({len(meta.files)} file(s))', flush=True)
+
+
+def error(exc):
+    print(f'recorder: error: {exc}', file=sys.stderr, flush=True)
+    return 1
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    node, rc = None, 0
+    try:
+        node = Recorder()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (BagError, ValueError, TypeError) as exc:   # output path, disk full, bad parameter
+        rc = error(exc)
+    finally:
+        try:
+            if node is not None:
+                node.close()
+        except BagError as exc:
+            rc = error(exc)
+        rclpy.try_shutdown()
+    return rc
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,227 @@
+"""The recorder node live: publisher and recorder in separate processes over real DDS
+(loopback), the recorder started as `ros2 run lapping_sim recorder` starts it; the bags
+are read back with rosbags and the mcap library."""
+
+import json
+import os
+import signal
+import subprocess
+import time
+
+import yaml
+from mcap.reader import make_reader
+
+from lapping_sim.bag.reader import read_summary
+from lapping_sim.bag.schema import ament_prefixes
+
+from bag_harness import (DATA_TOPICS, published_counts, read_mcap, read_rosbags, sequences,
+                         start_publisher, start_recorder, wait_until)
+from ros_run import find_executable
+
+ALL = 'force,deflection,poincare,clock,regime,amplitude'
+
+
+def load_yaml(bag_dir):
+    with open(os.path.join(bag_dir, 'metadata.yaml')) as f:
+        return yaml.safe_load(f)['rosbag2_bagfile_information']
+
+
+def installed_type_hash(type_name):
+    """The RIHS01 hash rosidl wrote to share/<pkg>/msg/<Type>.json at build time."""
+    package, _, name = type_name.split('/')
+    for prefix in ament_prefixes():
+        path = os.path.join(prefix, 'share', package, 'msg', name + '.json')
+        if os.path.exists(path):
+            with open(path) as f:
+                hashes = json.load(f)['type_hashes']
+            return next(h['hash_string'] for h in hashes if h['type_name'] == type_name)
+    raise LookupError(type_name)
+
+
+def record(tmp_path, publisher_args, *params, stop=signal.SIGINT, name='bag'):
+    """Run a recorder around one publisher run; returns (bag dir, recorder, published)."""
+    bag_dir = str(tmp_path / name)
+    recorder = start_recorder(tmp_path, bag_dir, *params)
+    publisher = start_publisher(tmp_path, *publisher_args)
+    try:
+        assert publisher.wait(120) == 0, publisher.stderr()
+        published = published_counts(publisher)
+        time.sleep(1.0)   # the last messages reach the recorder's callbacks
+        assert recorder.alive(), recorder.stderr()
+        rc = recorder.stop(stop)
+    finally:
+        publisher.close()
+        recorder.close()
+    assert rc == 0, recorder.stderr()
+    return bag_dir, recorder, published
+
+
+def test_live_recording_loses_nothing_and_opens_in_both_readers(tmp_path):
+    bag_dir, recorder, published = record(tmp_path, ['--rate', '100', '--count', '300',
+                                                     '--topics', ALL])
+    assert 'Traceback' not in recorder.stderr()
+    out = recorder.stdout()
+    for topic in DATA_TOPICS:
+        assert f'recorder: {topic}: received 300, missed 0 (sequence 1..300)' in out, out
+
+    by_topic, connections = read_rosbags(bag_dir)
+    for topic in DATA_TOPICS:
+        assert sequences(by_topic[topic]) == list(range(1, published[topic] + 1))
+    assert len(by_topic['/lapping/ultrasonic_amplitude']) == 300
+    assert len(by_topic['/lapping/regime']) == 1   # latched before the recorder subscribed
+    assert len(by_topic['/clock']) >= 250          # best effort: nothing promised
+    times = [t for t, _ in by_topic['/lapping/force']]
+    assert times == sorted(times)
+
+    info = load_yaml(bag_dir)
+    assert info['version'] == 9 and info['storage_identifier'] == 'mcap'
+    assert info['relative_file_paths'] == ['bag_0.mcap']
+    topics = {t['topic_metadata']['name']: t for t in info['topics_with_message_count']}
+    assert set(topics) == set(DATA_TOPICS) | {'/clock', '/diagnostics', '/lapping/regime',
+                                               '/lapping/ultrasonic_amplitude'}
+    for name, t in topics.items():
+        md = t['topic_metadata']
+        assert md['serialization_format'] == 'cdr'
+        assert md['type_description_hash'].startswith('RIHS01_')
+        assert md['type_description_hash'] == installed_type_hash(md['type'])
+        assert md['offered_qos_profiles'], name
+        assert t['message_count'] == len(by_topic.get(name, []))
+    assert topics['/lapping/force']['topic_metadata']['type'] == 'lapping_msgs/msg/LappingForce'
+    assert topics['/lapping/force']['topic_metadata']['offered_qos_profiles'][0]['reliability'] \
+        == 'reliable'
+    assert topics['/clock']['topic_metadata']['offered_qos_profiles'][0]['reliability'] \
+        == 'best_effort'
+    assert topics['/lapping/regime']['topic_metadata']['offered_qos_profiles'][0]['durability'] \
+        == 'transient_local'
+    assert connections['/lapping/force'].digest == installed_type_hash(
+        'lapping_msgs/msg/LappingForce')
+
+    path = os.path.join(bag_dir, 'bag_0.mcap')
+    decoded, summary, header = read_mcap(path)
+    assert header.profile == 'ros2'
+    for topic in DATA_TOPICS:
+        assert sequences(decoded[topic]) == list(range(1, 301))
+    with open(path, 'rb') as f:   # publish time: the publisher's source timestamp
+        _, _, message = next(make_reader(f).iter_messages(topics=['/lapping/force']))
+    stamp = decoded['/lapping/force'][0][1].header.stamp
+    assert abs(message.publish_time - (stamp.sec * 10**9 + stamp.nanosec)) < 50e6
+    assert 0 <= message.log_time - message.publish_time < 1e9
+
+    # /diagnostics carries the recorder's own report, about once a second
+    reports = [m for _, m in decoded['/diagnostics']
+               if any(s.name == 'recorder: /lapping/force' for s in m.status)]
+    assert len(reports) >= 2
+    values = {kv.key: kv.value for s in reports[-1].status if s.name == 'recorder: /lapping/force'
+              for kv in s.values}
+    assert values['missed'] == '0' and int(values['received']) > 0
+
+
+def test_sigterm_finishes_the_bag_cleanly(tmp_path):
+    bag_dir, recorder, published = record(
+        tmp_path, ['--rate', '50', '--count', '100', '--topics', 'force,deflection'],
+        stop=signal.SIGTERM)
+    assert read_summary(os.path.join(bag_dir, 'bag_0.mcap')) is not None
+    by_topic, _ = read_rosbags(bag_dir)
+    assert sequences(by_topic['/lapping/force']) == list(range(1, 101))
+    assert load_yaml(bag_dir)['message_count'] == sum(len(v) for v in by_topic.values())
+
+
+def test_sigkill_then_recover_keeps_all_but_the_last_second(tmp_path):
+    bag_dir = str(tmp_path / 'killed')
+    recorder = start_recorder(tmp_path, bag_dir)
+    publisher = start_publisher(tmp_path, '--rate', '100', '--forever',
+                                '--topics', 'force,deflection,poincare')
+    try:
+        assert publisher.wait_for_output('publisher: publishing', 120, stream='stdout')
+        time.sleep(3.7)
+        killed_at = time.time_ns()
+        recorder.send(signal.SIGKILL)
+        recorder.wait(10)
+    finally:
+        publisher.stop()
+        recorder.close()
+    path = os.path.join(bag_dir, 'killed_0.mcap')
+    assert read_summary(path) is None   # no summary, no footer: killed mid-file
+    out = subprocess.run([find_executable('lapping_sim', 'lapping-bag'), 'recover', bag_dir],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert 'killed_0.mcap: rewritten with' in out.stdout
+
+    by_topic, _ = read_rosbags(bag_dir)
+    decoded, summary, _ = read_mcap(path)
+    for topic in DATA_TOPICS:
+        got = sequences(by_topic[topic])
+        assert got == list(range(1, len(got) + 1)), topic   # every message up to the cut
+        assert sequences(decoded[topic]) == got
+        last_log_time = by_topic[topic][-1][0]
+        assert killed_at - last_log_time < 1.35e9, (topic, (killed_at - last_log_time) / 1e9)
+    assert load_yaml(bag_dir)['message_count'] == summary.statistics.message_count
+
+
+def test_split_by_size_while_recording(tmp_path):
+    bag_dir, recorder, published = record(
+        tmp_path, ['--rate', '100', '--count', '300', '--topics', 'force,deflection,poincare'],
+        'max_bag_size:=150000', 'flush_period:=0.25')
+    info = load_yaml(bag_dir)
+    files = info['relative_file_paths']
+    assert len(files) >= 2 and files == [f'bag_{i}.mcap' for i in range(len(files))]
+    force = []
+    for entry in info['files']:
+        decoded, summary, _ = read_mcap(os.path.join(bag_dir, entry['path']))
+        assert entry['message_count'] == summary.statistics.message_count
+        assert entry['duration']['nanoseconds'] == (summary.statistics.message_end_time
+                                                    - summary.statistics.message_start_time)
+        force += sequences(decoded.get('/lapping/force', []))
+    assert force == list(range(1, 301))
+    assert sequences(read_rosbags(bag_dir)[0]['/lapping/force']) == force
+
+
+def run_recorder_expecting_error(tmp_path, output, *params, name='recorder'):
+    recorder = start_recorder(tmp_path, output, *params, name=name)
+    try:
+        rc = recorder.wait(60)
+    finally:
+        recorder.close()
+    err = recorder.stderr()
+    assert rc == 1, err
+    assert 'Traceback' not in err
+    return err
+
+
+def test_unwritable_or_existing_output_is_a_clear_error(tmp_path):
+    (tmp_path / 'afile').write_text('not a directory')
+    err = run_recorder_expecting_error(tmp_path, str(tmp_path / 'afile' / 'bag'))
+    assert 'recorder: error: cannot create bag directory' in err
+    (tmp_path / 'taken').mkdir()
+    err = run_recorder_expecting_error(tmp_path, str(tmp_path / 'taken'), name='taken')
+    assert 'already exists' in err
+    err = run_recorder_expecting_error(tmp_path, str(tmp_path / 'new'), 'compression:=bz2',
+                                       name='badparam')
+    assert "compression 'bz2'" in err
+
+
+def test_full_disk_stops_with_a_clear_error_and_keeps_the_data(tmp_path):
+    import resource
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (300_000, 300_000))
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+
+    bag_dir = str(tmp_path / 'full')
+    recorder = start_recorder(tmp_path, bag_dir, 'flush_period:=0.2', preexec_fn=limit)
+    publisher = start_publisher(tmp_path, '--rate', '100', '--forever',
+                                '--topics', 'force,deflection')
+    try:
+        assert wait_until(lambda: not recorder.alive(), 120)
+        rc = recorder.wait(5)
+    finally:
+        publisher.stop()
+        recorder.close()
+    err = recorder.stderr()
+    assert rc == 1 and 'Traceback' not in err
+    assert 'File too large' in err and 'lapping-bag recover' in err
+    out = subprocess.run([find_executable('lapping_sim', 'lapping-bag'), 'recover', bag_dir],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    got = sequences(read_rosbags(bag_dir)[0]['/lapping/force'])
+    assert len(got) > 20 and got == list(range(1, len(got) + 1))
