@@ -11,6 +11,7 @@ from std_srvs.srv import Trigger
 from lapping_sim import qos
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
+from lapping_sim.sim_params import DEFAULT_SAMPLE_RATE
 from node_harness import Simulator, diagnostics_values
 
 CHUNK_PERIOD, RTF = 0.01, 1.0
@@ -95,7 +96,7 @@ def test_reset_returns_to_the_initial_condition(rig, ros):
     assert ros.call(Step, 'lapping/step', Step.Request(chunks=2)).success
     assert ros.spin_until(lambda: len(forces) >= count + 2, 10.0)
     fresh = LappingRig(load_preset('paper-table', teeth_1=30))
-    decimation = round(1 / (20000.0 * fresh.grid.step_seconds))
+    decimation = fresh.decimation_for(DEFAULT_SAMPLE_RATE)
     carry = 0.0
     for _, message in forces[count:count + 2]:
         carry += 1 * RTF * CHUNK_PERIOD / fresh.grid.step_seconds

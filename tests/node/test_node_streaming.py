@@ -12,6 +12,7 @@ from node_harness import diagnostics_values
 from lapping_sim import qos
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
+from lapping_sim.sim_params import DEFAULT_SAMPLE_RATE
 from ros_run import find_executable
 
 RTF = 2.0
@@ -69,7 +70,7 @@ def test_chunks_continue_the_sample_grid(stream):
     """Sample k of a chunk is at stamp + k dt; the next chunk continues the same grid."""
     messages = [m for _, m in stream['force']]
     dt = messages[0].sample_period
-    assert dt == pytest.approx(round(1 / (20000 * STEP)) * STEP, rel=1e-12)
+    assert dt == pytest.approx(round(1 / (DEFAULT_SAMPLE_RATE * STEP)) * STEP, rel=1e-12)
     for a, b in zip(messages, messages[1:]):
         assert len(a.force) > 0
         assert stamp(b) == pytest.approx(stamp(a) + len(a.force) * dt, abs=2e-9)

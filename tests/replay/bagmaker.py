@@ -1,6 +1,5 @@
 """Rig bags written by rosbags' own writer from core runs: analysis input independent of the recorder."""
 
-import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from lapping_sim.core.presets import load_preset

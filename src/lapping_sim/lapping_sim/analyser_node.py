@@ -8,24 +8,29 @@ so a verdict depends only on the data: the same in lockstep, paused, at any
 real-time factor and in replay. Each change of regime is logged.
 """
 
-import argparse
 import sys
 import time
 from dataclasses import fields
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection, RegimeClassification
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Header
 
 from . import qos as profiles
 from .analysis.settings import AnalysisSettings
 from .analysis.stream import Analyser
 from .core.presets import DEFAULT_PRESET, load_preset
-from .messages import RigStream, seconds_to_stamp, verdict_values
+from .messages import RigStream, verdict_values
+from .node_main import run
+from .rig_messages import to_time
+
+
+HELP = """
+Parameters: preset, mesh_frequency (Hz), backlash (m), refresh_period (s of simulated
+time) and every field of lapping_sim.analysis.settings.AnalysisSettings.
+Subscribes lapping/force, lapping/deflection, lapping/poincare; publishes
+lapping/regime (latched) and /diagnostics."""
 
 
 class AnalyserNode(Node):
@@ -54,9 +59,7 @@ class AnalyserNode(Node):
             self.publish_verdict(verdict, time.perf_counter() - start)
 
     def publish_verdict(self, verdict, cost):
-        sec, nanosec = seconds_to_stamp(verdict.end_time)
-        header = Header(frame_id='mesh')
-        header.stamp.sec, header.stamp.nanosec = sec, nanosec
+        header = Header(stamp=to_time(verdict.end_time), frame_id='mesh')
         self.regime_pub.publish(RegimeClassification(header=header, **verdict_values(verdict)))
         if verdict.regime != self.last_regime:
             self.last_regime = verdict.regime
@@ -78,23 +81,8 @@ class AnalyserNode(Node):
 
 
 def main(args=None):
-    argv = remove_ros_args(sys.argv if args is None else args)
-    argparse.ArgumentParser(
-        prog='analyser', description=__doc__,
-        epilog='Parameters: preset, mesh_frequency (Hz), backlash (m), refresh_period (s of '
-               'simulated time) and every field of lapping_sim.analysis.settings.AnalysisSettings. '
-               'Subscribes lapping/force, lapping/deflection, lapping/poincare; publishes '
-               'lapping/regime and /diagnostics. Use --ros-args -p name:=value.').parse_args(argv[1:])
-    rclpy.init(args=args)
-    node = AnalyserNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    return run(AnalyserNode, 'ros2 run lapping_sim analyser', __doc__ + HELP, args)
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

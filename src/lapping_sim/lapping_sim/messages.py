@@ -27,14 +27,6 @@ def stamp_seconds(header: Any) -> float:
     return header.stamp.sec + header.stamp.nanosec * 1e-9
 
 
-def seconds_to_stamp(seconds: float) -> tuple[int, int]:
-    """(sec, nanosec) of a builtin_interfaces/Time; NaN maps to 0."""
-    if not math.isfinite(seconds):
-        return 0, 0
-    sec, nanosec = divmod(round(seconds * 1e9), 10 ** 9)
-    return int(sec), int(nanosec)
-
-
 def sample_chunk(force: Any, deflection: Any) -> SampleChunk:
     """One SampleChunk from a LappingForce and the MeshDeflection of the same sequence."""
     return SampleChunk(

@@ -48,6 +48,9 @@ SERVICES = (
 )
 
 
+DEFAULT_SAMPLE_RATE = 100_000.0   # Hz: resolves the 21 kHz motion, light enough for 10x
+
+
 @dataclass(frozen=True)
 class NodeParameter:
     name: str
@@ -65,11 +68,11 @@ NODE_PARAMETERS = (
     NodeParameter('real_time_factor', 1.0, '1',
                   'simulated seconds per wall second; one chunk is real_time_factor x '
                   'chunk_period of simulated time', 1e-4, 1000.0),
-    NodeParameter('publish_sample_rate', 20000.0, 'Hz',
+    NodeParameter('publish_sample_rate', DEFAULT_SAMPLE_RATE, 'Hz',
                   'rate of the published samples in simulated time, rounded to a whole '
-                  'number of integration steps; statistics use every step. The default keeps '
-                  'the DDS load low at 10x real time but is below 2 f_a: the ultrasonic '
-                  'component aliases in the samples', 1.0, 1e9),
+                  'number of integration steps; statistics use every step. The default resolves '
+                  'the 21 kHz ultrasonic motion (about 5 samples per cycle); below 2 f_a it '
+                  'aliases', 1.0, 1e9),
     NodeParameter('max_amplitude', 30.0, 'N m', 'commands above it are clamped to it',
                   0.0, 1e5),
     NodeParameter('command_timeout', 0.0, 's',

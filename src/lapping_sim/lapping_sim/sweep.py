@@ -54,7 +54,7 @@ def sweep_direction(params: RigParameters, amplitudes: list[float], direction: s
                     settle: float, window: float, done: Any = None) -> list[SweepPoint]:
     """One direction, continuing from point to point; puts a token in done after each."""
     rig = LappingRig(params)
-    decimation = max(1, round(1 / (SAMPLE_RATE * rig.grid.step_seconds)))
+    decimation = rig.decimation_for(SAMPLE_RATE)
     chunk_steps = rig.steps_for(CHUNK_SECONDS)
     settings = AnalysisSettings(backlash=params.backlash, window_strobes=max(
         1100, math.ceil(window / rig.derived.strobe_period)))

@@ -34,7 +34,7 @@ def run_benchmark(sample_rate: float = SAMPLE_RATE, amplitude: float = AMPLITUDE
 
     rig = LappingRig(load_preset(preset))
     rig.amplitude = amplitude
-    decimation = max(1, round(1.0 / (sample_rate * rig.grid.step_seconds)))
+    decimation = rig.decimation_for(sample_rate)
     sample_period = decimation * rig.grid.step_seconds
     strobe_period = rig.derived.strobe_period
     rig.advance(rig.steps_for(TRANSIENT_SECONDS), decimation=decimation)

@@ -108,6 +108,10 @@ class LappingRig:
     def steps_for(self, seconds: float) -> int:
         return max(0, round(seconds / self.grid.step_seconds))
 
+    def decimation_for(self, sample_rate: float) -> int:
+        """Steps between kept samples for a sample rate in Hz (at least every step)."""
+        return max(1, round(1.0 / (sample_rate * self.grid.step_seconds)))
+
     def equilibrium(self) -> tuple[float, float]:
         """Static equilibrium x = 1 + Fm, x' = 0 (drive flank in contact)."""
         return 1.0 + self.derived.mean_force, 0.0
@@ -131,6 +135,18 @@ class LappingRig:
         e, de = self._te_at(self.steps)
         self._state[:] = (x + e, x_dot + de, 1 / math.sqrt(2), 1 / math.sqrt(2), 0.0)
         self._clock[kernel.K_REGION] = kernel.region_of(x)
+
+    def rebuilt(self, params: RigParameters) -> LappingRig:
+        """A rig of new parameters at this one's physical state (delta, d delta/dt), its time
+        rounded up to the new step grid (so time and, if the grid is unchanged, phases go on)."""
+        x, x_dot = self.state()
+        new = LappingRig(params)
+        scale = self.params.backlash / params.backlash
+        rate = self.derived.natural_angular_frequency / new.derived.natural_angular_frequency
+        new.set_state(x * scale, x_dot * scale * rate,
+                      step=math.ceil(self.time / new.grid.step_seconds - 1e-9))
+        new.amplitude = self.amplitude
+        return new
 
     def _te_at(self, step: int) -> tuple[float, float]:
         """eps = e/b and eps' = d eps / dtau at a step index."""

@@ -51,7 +51,7 @@ ARRAY_NAMES = ('time', 'deflection', 'deflection_rate', 'force', 'x', 'x_dot',
 def simulate(rig: LappingRig, duration: float, sample_rate: float, transient: float = 0.0,
              progress: Callable[[float], None] | None = None) -> Run:
     """Integrate transient (discarded) then duration seconds at the rig's amplitude."""
-    decimation = max(1, round(1.0 / (sample_rate * rig.grid.step_seconds)))
+    decimation = rig.decimation_for(sample_rate)
     chunk_steps = max(1, rig.steps_for(CHUNK_SECONDS))
     phases = ((rig.steps_for(transient), False), (rig.steps_for(duration), True))
     total = max(1, sum(steps for steps, _ in phases))

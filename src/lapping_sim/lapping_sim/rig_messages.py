@@ -1,0 +1,71 @@
+"""The rig's ROS messages built from core chunks and node state."""
+
+import array
+import math
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection
+from std_msgs.msg import Header
+
+
+def to_time(seconds):
+    """builtin_interfaces/Time of simulated seconds (NaN, for an empty window: time 0)."""
+    if not math.isfinite(seconds):
+        return Time()
+    sec, nanosec = divmod(round(seconds * 1e9), 10**9)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def doubles(values):
+    """array('d') is what the message setters take without a per-element check."""
+    return array.array('d', values.tobytes())
+
+
+def chunk_messages(c, sequence, sample_period, frame_id, end_time):
+    """LappingForce and MeshDeflection of one core chunk, stamped at its first sample
+    (at end_time, s, if it has none)."""
+    header = Header(stamp=to_time(c.time[0] if len(c.time) else end_time), frame_id=frame_id)
+    stats = dict(header=header, sequence=sequence, sample_period=sample_period,
+                 ultrasonic_amplitude=c.amplitude, peak_force=c.peak_force,
+                 rms_force=c.rms_force, min_deflection=c.min_deflection,
+                 max_deflection=c.max_deflection, drive_side_impacts=c.drive_side_impacts,
+                 back_side_impacts=c.back_side_impacts)
+    return (LappingForce(force=doubles(c.force), **stats),
+            MeshDeflection(deflection=doubles(c.deflection),
+                           deflection_rate=doubles(c.deflection_rate), **stats))
+
+
+def poincare_message(c, sequence, rig, frame_id):
+    b, rate = rig.params.backlash, rig.params.backlash * rig.derived.natural_angular_frequency
+    return PoincareSection(
+        header=Header(stamp=to_time(c.strobe_time[0]), frame_id=frame_id), sequence=sequence,
+        strobe_period=rig.derived.strobe_period, first_strobe_time=float(c.strobe_time[0]),
+        x=doubles(c.strobe_x), x_dot=doubles(c.strobe_x_dot), deflection=doubles(c.strobe_x * b),
+        deflection_rate=doubles(c.strobe_x_dot * rate))
+
+
+def diagnostics_message(node):
+    """The node's /diagnostics message: health, pace, commands, counts."""
+    rtf, lockstep = node.settings['real_time_factor'], node.settings['lockstep']
+    wall, achieved, total = node.pace.rates()
+    level, message = DiagnosticStatus.OK, 'lockstep' if lockstep else (
+        'paused' if node.paused else 'running')
+    if node.failed:
+        level, message = DiagnosticStatus.ERROR, 'integration stopped: non-finite state'
+    elif message == 'running' and wall > 0.5 * node.settings['diagnostics_period'] \
+            and achieved < 0.9 * rtf:
+        level, message = DiagnosticStatus.WARN, f'cannot keep up: {achieved:.3g}x of {rtf:g}x'
+        node.get_logger().warning(message, throttle_duration_sec=10.0)
+    elif node.amplitude.ramp_from is not None:
+        level, message = DiagnosticStatus.WARN, 'command timeout: ramping T_a to 0'
+    values = dict(sim_time=f'{node.rig.time:.9f}', real_time_factor_requested=rtf,
+                  real_time_factor_window=achieved, real_time_factor_total=total,
+                  sequence=node.sequence, ultrasonic_amplitude=node.rig.amplitude,
+                  commanded_amplitude=node.amplitude.value, overruns=node.pace.overruns,
+                  refused_parameters=node.refused, paused=node.paused, lockstep=lockstep,
+                  integration='failed' if node.failed else 'ok', **node.amplitude.counts)
+    status = DiagnosticStatus(level=level, name=f'{node.get_name()}: rig', message=message,
+                              hardware_id='lapping_sim',
+                              values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+    return DiagnosticArray(header=Header(stamp=node.get_clock().now().to_msg()), status=[status])
