@@ -58,15 +58,20 @@ def test_live_verdicts_follow_the_route_to_chaos(rig):
     assert spin_until(executor, lambda: step.service_is_ready() and command.get_subscription_count()
                       and node.count_publishers('lapping/regime'))
     assert spin_until(executor, lambda: node.count_subscribers('lapping/poincare') >= 1)
-    final = {}
+    final, first = {}, {}
     for amplitude in (0.0, 10.0, 16.5):
         command.publish(Float64(data=amplitude))
         executor.spin_once(timeout_sec=0.5)
         for _ in range(5):       # 2.5 s of simulated time, one verdict per half second
-            before = len(verdicts)
-            future = step.call_async(Step.Request(chunks=CHUNKS_PER_VERDICT))
-            assert spin_until(executor, future.done) and future.result().success
-            assert spin_until(executor, lambda: len(verdicts) > before)
+            before, chunks = len(verdicts), CHUNKS_PER_VERDICT
+            # a verdict at boundary T comes once a chunk starting after T has arrived
+            while True:
+                future = step.call_async(Step.Request(chunks=chunks))
+                assert spin_until(executor, future.done) and future.result().success
+                if spin_until(executor, lambda: len(verdicts) > before, timeout=0.3):
+                    break
+                chunks = 1
+            first.setdefault(amplitude, verdicts[-1])
         final[amplitude] = verdicts[-1]
     assert final[0.0].regime == RegimeClassification.REGIME_NO_SEPARATION
     assert final[10.0].regime == RegimeClassification.REGIME_PERIODIC_IMPACTS
@@ -75,5 +80,7 @@ def test_live_verdicts_follow_the_route_to_chaos(rig):
     assert final[16.5].regime == RegimeClassification.REGIME_CHAOTIC
     assert final[16.5].contact_type == RegimeClassification.CONTACT_DOUBLE_SIDED
     assert final[16.5].ultrasonic_amplitude == 16.5
-    # right after each change the analyser said so instead of guessing
-    assert any(v.regime == RegimeClassification.REGIME_TRANSIENT for v in verdicts)
+    # each first verdict after a change saw only post-change, post-transient data
+    for amplitude, verdict in first.items():
+        assert verdict.ultrasonic_amplitude == amplitude
+        assert 0 < verdict.window_length < 0.5

@@ -80,17 +80,24 @@ class SequencePairer:
 
 
 class RigStream:
-    """Rig messages in, a verdict out once per refresh_period slot of the data's simulated time.
+    """Rig messages in, a verdict out at every refresh_period boundary of the data's simulated time.
 
-    Slots follow the data, not a clock, so live and replayed data give the same
-    verdicts; a slot change backwards (the rig was reset) refreshes too.
+    The verdict at boundary T is taken on the chunks that start before T, fed to
+    the Analyser in time order, once both the sample and the strobe stream have
+    passed T. Which topic's message arrives first then never matters, so the
+    live node and a replayed bag give the same verdicts on the same messages.
     """
 
-    def __init__(self, analyser: Any, refresh_period: float) -> None:
+    def __init__(self, analyser: Any, refresh_period: float, strobe_lag: float = 0.1) -> None:
         self.analyser = analyser
         self.refresh_period = refresh_period
+        # s of simulated time the samples may run ahead before a missing strobe
+        # stream (a bag recorded without it) stops holding verdicts back
+        self.strobe_lag = strobe_lag
         self.pairer = SequencePairer()
-        self._slot: int | None = None
+        self._pending: list[tuple[float, int, SampleChunk | StrobeChunk]] = []
+        self._sample_time = self._strobe_time = -math.inf
+        self._boundary: float | None = None
 
     def force(self, message: Any) -> Verdict | None:
         return self._samples(self.pairer.add_force(message))
@@ -99,18 +106,38 @@ class RigStream:
         return self._samples(self.pairer.add_deflection(message))
 
     def poincare(self, message: Any) -> Verdict | None:
-        self.analyser.add_strobes(strobe_chunk(message))
-        return self._refresh_if_due()
+        chunk = strobe_chunk(message)
+        if math.isfinite(chunk.first_strobe_time):
+            self._pending.append((chunk.first_strobe_time, 1, chunk))
+            self._strobe_time = max(self._strobe_time, chunk.first_strobe_time)
+        return self._verdict_if_due()
 
     def _samples(self, chunk: SampleChunk | None) -> Verdict | None:
-        if chunk is None:
+        if chunk is None or not math.isfinite(chunk.stamp):
             return None
-        self.analyser.add_samples(chunk)
-        return self._refresh_if_due()
+        if chunk.stamp < self._sample_time:   # the rig was reset: flush and start over
+            self._feed(math.inf)
+            self._boundary, self._strobe_time = None, -math.inf
+        self._sample_time = chunk.stamp
+        self._pending.append((chunk.stamp, 0, chunk))
+        return self._verdict_if_due()
 
-    def _refresh_if_due(self) -> Verdict | None:
-        now = self.analyser.window.latest_time
-        if not math.isfinite(now) or int(now // self.refresh_period) == self._slot:
+    def _verdict_if_due(self) -> Verdict | None:
+        period = self.refresh_period
+        if self._boundary is None:
+            if not math.isfinite(self._sample_time):
+                return None
+            self._boundary = (math.floor(self._sample_time / period) + 1) * period
+        boundary = self._boundary
+        strobes_behind = self._strobe_time < boundary and self._sample_time < boundary + self.strobe_lag
+        if self._sample_time < boundary or strobes_behind:
             return None
-        self._slot = int(now // self.refresh_period)
+        self._feed(boundary)
+        self._boundary = (math.floor(self._sample_time / period) + 1) * period
         return self.analyser.classify()
+
+    def _feed(self, boundary: float) -> None:
+        ready = sorted((p for p in self._pending if p[0] < boundary), key=lambda p: p[:2])
+        self._pending = [p for p in self._pending if p[0] >= boundary]
+        for _, _, chunk in ready:
+            self.analyser.add(chunk)
