@@ -9,13 +9,14 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={package_name: ['presets/*.yaml']},
+    package_data={package_name: ['presets/*.yaml', 'scenarios/*.yaml']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         (os.path.join('share', package_name, 'launch'), glob('launch/*.launch.py')),
         (os.path.join('share', package_name, 'config'),
-         glob(os.path.join(package_name, 'presets', '*.yaml'))),
+         glob(os.path.join(package_name, 'presets', '*.yaml'))
+         + glob(os.path.join(package_name, 'scenarios', '*.yaml'))),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -31,6 +32,8 @@ setup(
             'lapping-analyse = lapping_sim.cli.analyse:main',
             'recorder = lapping_sim.recorder_node:main',
             'lapping-bag = lapping_sim.cli.bag:main',
+            'scenario_player = lapping_sim.scenario_player_node:main',
+            'lapping-rig = lapping_sim.cli.rig:main',
         ],
     },
 )

@@ -1,0 +1,182 @@
+"""lapping-rig: the whole rig, one command. Simulator, analyser, recorder and scenario player
+(or the example controller) run as separate processes; each regime the analyser publishes is
+printed as it comes; at the end the bag is analysed offline and the table and plots written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+import rclpy
+from lapping_msgs.msg import RegimeClassification
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+
+from .. import qos
+from ..core.presets import DEFAULT_PRESET, preset_names
+from ..processes import LaunchError, ProcessGroup
+from ..replay import BagError
+from ..scenario import DEFAULT_SCENARIO, ScenarioError, load_schedule, schedule_of
+from . import analyse as offline
+
+DATA_TOPICS = ('/lapping/force', '/lapping/deflection', '/lapping/poincare')
+START_TIMEOUT = 90.0   # s: node start-up (imports, compiled kernel from cache) and discovery
+
+
+class Monitor:
+    """The script's own node: prints verdicts, waits for the graph, starts the simulator."""
+
+    def __init__(self) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node('lapping_rig', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.verdicts: list[RegimeClassification] = []
+        self.node.create_subscription(RegimeClassification, '/lapping/regime', self.on_verdict,
+                                      qos.REGIME)
+
+    def on_verdict(self, v: RegimeClassification) -> None:
+        self.verdicts.append(v)
+        t = v.header.stamp.sec + 1e-9 * v.header.stamp.nanosec
+        print(f'  t = {t:6.2f} s  T_a = {v.ultrasonic_amplitude:5.2f} N m  {v.regime_name:<18} '
+              f'period {v.period:<2} contact {_contact(v.contact_type):<12} '
+              f'confidence {v.confidence:.2f}', flush=True)
+
+    def spin(self, seconds: float = 0.1) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def wait_for(self, predicate, timeout: float, what: str, processes: ProcessGroup) -> None:
+        end = time.monotonic() + timeout
+        while not predicate():
+            if processes.failed() or time.monotonic() > end:
+                raise LaunchError(f'{what} did not happen; failed: {processes.failed() or "none"} '
+                                  f'(logs in {processes.log_dir})')
+            self.spin(0.1)
+
+    def set_parameter(self, node_name: str, name: str, value) -> None:
+        client = AsyncParameterClient(self.node, node_name)
+        if not client.wait_for_services(timeout_sec=30.0):
+            raise LaunchError(f'no parameter service on {node_name}')
+        future = client.set_parameters([Parameter(name, value=value)])
+        self.executor.spin_until_future_complete(future, timeout_sec=30.0)
+        if not future.done() or not future.result().results[0].successful:
+            raise LaunchError(f'could not set {node_name} {name} = {value!r}')
+
+    def close(self) -> None:
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+
+
+def _contact(code: int) -> str:
+    return {0: 'none', 1: 'single-sided', 2: 'double-sided'}.get(code, '?')
+
+
+def run(args: argparse.Namespace) -> int:
+    schedule = (schedule_of(args.amplitudes, args.step_duration or 3.0) if args.amplitudes else
+                load_schedule(args.schedule))
+    if args.step_duration and not args.amplitudes:
+        schedule = schedule.with_durations(args.step_duration)
+    output = Path(args.output or Path('output') / datetime.now().strftime('rig_%Y%m%d_%H%M%S'))
+    output.mkdir(parents=True, exist_ok=True)
+    bag = output / 'bag'
+    processes = ProcessGroup(output / 'logs')
+    monitor = Monitor()
+    started = time.monotonic()
+    try:
+        processes.start('simulator', 'simulator', '-p', f'preset:={args.preset}', '-p', 'lockstep:=true',
+                        '-p', f'real_time_factor:={float(args.real_time_factor)}')
+        processes.start('analyser', 'analyser', '-p', f'preset:={args.preset}')
+        processes.start('recorder', 'recorder', '-p', f'output:={bag}')
+        # The rig holds still (lockstep) until the recorder and analyser listen to every data topic.
+        monitor.wait_for(lambda: all(monitor.node.count_subscribers(t) >= 2 for t in DATA_TOPICS),
+                         START_TIMEOUT, 'recorder and analyser subscribing', processes)
+        if args.controller:
+            print(f'{args.preset}: controller in the loop (lockstep)', flush=True)
+            processes.start('controller', 'controller')
+            finished = processes.wait('controller', args.timeout, monitor.spin)
+            settled = [line for line in processes.log('controller').splitlines()
+                       if 'settled amplitude=' in line]
+            print(settled[-1] if settled else 'controller did not settle', flush=True)
+        else:
+            print(f'{args.preset}: T_a schedule ' + ', '.join(
+                f'{s.amplitude:g} N m for {s.duration:g} s' for s in schedule.steps)
+                + f' at {args.real_time_factor:g}x real time', flush=True)
+            schedule_file = output / 'schedule.yaml'
+            schedule_file.write_text(json.dumps({'steps': [vars(s) for s in schedule.steps]}))
+            processes.start('scenario_player', 'scenario_player', '-p', f'schedule:={schedule_file}')
+            monitor.wait_for(lambda: monitor.node.count_publishers('/lapping/ultrasonic_amplitude') >= 1,
+                             START_TIMEOUT, 'scenario player starting', processes)
+            monitor.set_parameter('/simulator', 'lockstep', False)
+            finished = processes.wait('scenario_player', schedule.duration / args.real_time_factor
+                                      + args.timeout, monitor.spin)
+        monitor.spin(0.5)   # the last chunks reach the recorder and the analyser
+    finally:
+        codes = processes.stop_all()
+        monitor.close()
+    print('processes stopped: ' + ', '.join(f'{n} ({c})' for n, c in codes.items()), flush=True)
+    segments, verdicts = offline.analyse(str(bag), args.preset, 0.5)
+    table = offline.rows(segments)
+    print('\noffline analysis of the bag (lapping-analyse):')
+    offline.print_table(table)
+    (output / 'analysis.json').write_text(json.dumps(offline._json_safe(
+        {'bag': str(bag), 'segments': table, 'live_regimes': [v.regime_name for v in monitor.verdicts]}),
+        indent=1))
+    from ..plots import plot_analysis
+    plots = plot_analysis(segments, verdicts, output / 'plots')
+    print(f'\nbag: {bag}\nanalysis: {output / "analysis.json"}\nplots: {output / "plots"} '
+          f'({len(plots)} PNG)\nwall time {time.monotonic() - started:.1f} s')
+    failed = [name for name, code in codes.items() if code != 0]
+    if failed:
+        print(f'lapping-rig: not clean: {", ".join(failed)} (logs in {processes.log_dir})',
+              file=sys.stderr)
+    return 0 if finished and not failed else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='lapping-rig', description=__doc__)
+    parser.add_argument('--preset', default=DEFAULT_PRESET, choices=preset_names())
+    parser.add_argument('--schedule', default=str(DEFAULT_SCENARIO),
+                        help='amplitude schedule YAML (steps of {amplitude: N m, duration: s})')
+    parser.add_argument('--amplitudes', type=float, nargs='+',
+                        help='T_a values in N m instead of a schedule file')
+    parser.add_argument('--step-duration', type=float, default=0.0,
+                        help='simulated seconds per step, overriding the schedule (default 3 s)')
+    parser.add_argument('--real-time-factor', type=float, default=1.0)
+    parser.add_argument('--output', help='directory for the bag, analysis.json, plots/ and logs/ '
+                                         '(default output/rig_<date>_<time>)')
+    parser.add_argument('--controller', action='store_true',
+                        help='run the example controller in the loop instead of the schedule')
+    parser.add_argument('--timeout', type=float, default=600.0,
+                        help='wall seconds allowed beyond the schedule (or for the controller)')
+    return parser
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt   # so that the finally blocks stop every process
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        return run(args)
+    except KeyboardInterrupt:
+        print('lapping-rig: interrupted; processes stopped', file=sys.stderr)
+        return 130
+    except (LaunchError, ScenarioError, BagError) as error:
+        print(f'lapping-rig: error: {error}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())
