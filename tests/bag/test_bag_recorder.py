@@ -198,6 +198,18 @@ def test_unwritable_or_existing_output_is_a_clear_error(tmp_path):
     err = run_recorder_expecting_error(tmp_path, str(tmp_path / 'new'), 'compression:=bz2',
                                        name='badparam')
     assert "compression 'bz2'" in err
+    err = run_recorder_expecting_error(tmp_path, str(tmp_path / 'new'), 'flush_period:=0',
+                                       name='badflush')
+    assert 'flush_period 0' in err and not os.path.exists(tmp_path / 'new')
+
+
+def test_recorder_help():
+    out = subprocess.run([find_executable('lapping_sim', 'recorder'), '--help'],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0 and 'usage: recorder' in out.stdout
+    for name in ('topics', 'output', 'max_bag_size', 'max_bag_duration', 'compression',
+                 'flush_period'):
+        assert name in out.stdout
 
 
 def test_full_disk_stops_with_a_clear_error_and_keeps_the_data(tmp_path):

@@ -307,6 +307,26 @@ def test_recover_keeps_every_complete_chunk(tmp_path):
         assert load_yaml(bag_dir)['relative_file_paths'] == [f'cut{cut}_0.mcap']
 
 
+@pytest.mark.parametrize('last_size', [0, 5, 30])
+def test_recover_of_a_split_bag_whose_last_file_is_barely_started(tmp_path, last_size):
+    bag_dir = str(tmp_path / 'split')
+    write_bag(bag_dir, n=300, max_bag_size=50_000)
+    files = load_yaml(bag_dir)['relative_file_paths']
+    last = os.path.join(bag_dir, files[-1])
+    with open(last, 'rb') as f:
+        head = f.read(last_size)
+    with open(last, 'wb') as f:   # as if killed right after the split
+        f.write(head)
+    meta, reports = recover(bag_dir, log=lambda _: None)
+    assert [r.state for r in reports] == ['complete'] * (len(files) - 1) + ['recovered']
+    assert meta.relative_file_paths == files and meta.files[-1].message_count == 0
+    for name in files:
+        assert read_summary(os.path.join(bag_dir, name)) is not None
+    got = sequences(read_rosbags(bag_dir)[0]['/lapping/force'])
+    assert got == list(range(1, len(got) + 1)) and len(got) > 100
+    assert load_yaml(bag_dir)['message_count'] == meta.message_count
+
+
 def test_recover_of_a_clean_bag_changes_no_mcap_file(tmp_path):
     bag_dir = str(tmp_path / 'clean')
     write_bag(bag_dir, n=300, max_bag_size=50_000)

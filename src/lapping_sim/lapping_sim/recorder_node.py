@@ -1,13 +1,19 @@
 """The recorder node (`ros2 run lapping_sim recorder`): topics into a rosbag2 MCAP bag.
 
-Parameters: topics, output (bag directory, refused if it exists), max_bag_size (bytes),
-max_bag_duration (s; 0: no split), compression (zstd | none), flush_period (s: the open
-chunk is written that often, so a SIGKILL loses at most that much). A topic is subscribed
-once a publisher appears, with the publishers' reliability/durability (as rosbag2 adapts
-them), raw: bytes written as received, receive time as log time, the publisher's source
-timestamp as publish time. Sequence gaps go to /diagnostics (1 Hz) and stdout at exit.
+Parameters (--ros-args -p NAME:=VALUE):
+  topics            topics to record (default: the rig's, /clock, /diagnostics)
+  output            bag directory, must not exist (default rosbag2_<date>-<time>)
+  max_bag_size      split at this many bytes per file (0: never)
+  max_bag_duration  split at this many seconds per file (0: never)
+  compression       zstd (default) or none: MCAP chunk compression
+  flush_period      s between chunk writes (1.0): a SIGKILL loses at most this much
+
+Topics are subscribed once published, with the publishers' reliability and durability, and
+written as received (log time: when taken; publish time: the source timestamp). Sequence gaps go to /diagnostics (1 Hz) and stdout at exit. SIGINT or
+SIGTERM finish the bag; `lapping-bag recover` repairs the bag of a killed recorder.
 """
 
+import argparse
 import functools
 import importlib
 import sys
@@ -20,6 +26,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.utilities import remove_ros_args
 
 from .bag import BagError, BagWriter, BagWriteError
 from .bag.qos import offered, request_policies
@@ -29,24 +36,23 @@ from .bag.stats import Reception
 DEFAULT_TOPICS = ['/lapping/force', '/lapping/deflection', '/lapping/poincare', '/lapping/regime',
                   '/lapping/ultrasonic_amplitude', '/clock', '/diagnostics']
 DEPTH = 1000            # subscription history: a burst the callbacks fall behind on is kept
-DISCOVERY_PERIOD = 0.5  # s
+DISCOVERY_PERIOD = 0.5  # s between looks for publishers of the topics not yet subscribed
 
 
 class Recorder(Node):
     def __init__(self):
         super().__init__('recorder')
         anytype = ParameterDescriptor(dynamic_typing=True)
-        self.declare_parameter('topics', DEFAULT_TOPICS)
         p = {name: self.declare_parameter(name, default, anytype).value for name, default in (
-            ('output', ''), ('max_bag_size', 0), ('max_bag_duration', 0.0),
-            ('compression', 'zstd'), ('flush_period', 1.0))}
+            ('topics', DEFAULT_TOPICS), ('output', ''), ('max_bag_size', 0),
+            ('max_bag_duration', 0.0), ('compression', 'zstd'), ('flush_period', 1.0))}
         if not float(p['flush_period']) > 0:
             raise ValueError(f'flush_period {p["flush_period"]}: must be > 0 s')
         output = str(p['output']) or datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
         self.bag = BagWriter(output, max_bag_size=int(p['max_bag_size']),
                              max_bag_duration=float(p['max_bag_duration']),
                              compression=str(p['compression'])).start()
-        self.pending = set(self.get_parameter('topics').value)
+        self.pending = set(p['topics'])
         self.reception = Reception()
         self.diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_timer(DISCOVERY_PERIOD, self.discover)
@@ -67,9 +73,9 @@ class Recorder(Node):
             self.bag.register(topic, type_name, qos=profiles, type_hash=type_hash)
             package, name = split_type(type_name)
             msg_class = getattr(importlib.import_module(f'{package}.msg'), name)
-        except BagWriteError:
-            raise
         except (BagError, ImportError, AttributeError, ValueError) as exc:
+            if isinstance(exc, BagWriteError):
+                raise
             return self.get_logger().error(f'not recording {topic}: {exc}')
         reliability, durability = request_policies(profiles)
         qos = QoSProfile(depth=DEPTH, reliability=ReliabilityPolicy[reliability.upper()],
@@ -80,14 +86,15 @@ class Recorder(Node):
         self.get_logger().info(f'recording {topic} ({type_name}, {reliability}, {durability})')
 
     def on_message(self, topic, data, info):
-        received = info['received_timestamp'] or time.time_ns()
-        self.bag.add(topic, data, received, info['source_timestamp'] or received,
+        # log time: when the message is taken (in delivery order; the middleware's
+        # received_timestamp is not: a sample repaired by a resend arrives after its successor)
+        now = time.time_ns()
+        self.bag.add(topic, data, now, info['source_timestamp'] or now,
                      info.get('publication_sequence_number') or 0)
         self.reception.update(topic, data)
 
     def rows(self):
-        return self.reception.rows(self.pending, self.bag.path, self.bag.current_file,
-                                   self.bag.bytes_written, self.bag.error)
+        return self.reception.rows(self.pending, self.bag)
 
     def publish_diagnostics(self):
         msg = DiagnosticArray(status=[DiagnosticStatus(
@@ -100,37 +107,35 @@ class Recorder(Node):
     def close(self):
         """Finish the bag and print what was received and missed per topic."""
         try:
-            meta = self.bag.finish()
+            self.bag.finish()
         finally:
             print('\n'.join(f'{name}: {text}' for name, _, text, _ in self.rows()), flush=True)
-        if self.bag.error is None:
-            print(f'recorder: wrote {meta.message_count} messages to {self.bag.path} '
-                  f'({len(meta.files)} file(s))', flush=True)
-
-
-def error(exc):
-    print(f'recorder: error: {exc}', file=sys.stderr, flush=True)
-    return 1
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    node, rc = None, 0
+    argv = sys.argv if args is None else args
+    argparse.ArgumentParser(prog='recorder', description=__doc__, usage='%(prog)s [-h] '
+                            '[--ros-args -p NAME:=VALUE ...]', formatter_class=argparse.
+                            RawDescriptionHelpFormatter).parse_args(remove_ros_args(argv)[1:])
+    rclpy.init(args=argv)
+    node, failure = None, None
     try:
         node = Recorder()
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (BagError, ValueError, TypeError) as exc:   # output path, disk full, bad parameter
-        rc = error(exc)
+        failure = exc
     finally:
         try:
             if node is not None:
                 node.close()
         except BagError as exc:
-            rc = error(exc)
+            failure = failure or exc
         rclpy.try_shutdown()
-    return rc
+    if failure is not None:
+        print(f'recorder: error: {failure}', file=sys.stderr, flush=True)
+    return 0 if failure is None else 1
 
 
 if __name__ == '__main__':

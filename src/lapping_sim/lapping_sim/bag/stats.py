@@ -63,15 +63,22 @@ class Reception:
             sequence = None
         self.counters[topic].update(sequence)
 
-    def rows(self, pending, bag_path, current_file, bytes_written, error=None):
-        return diagnostic_rows(self.counters, self.types, pending, bag_path, current_file,
-                               bytes_written, error)
+    def rows(self, pending, bag):
+        """diagnostic_rows of these counters and a BagWriter."""
+        done = None
+        if bag.finished and bag.error is None:
+            meta = bag.metadata
+            done = (f'wrote {meta.message_count} messages to {bag.path} ({len(meta.files)} '
+                    f'file(s), {bag.bytes_written} bytes)')
+        return diagnostic_rows(self.counters, self.types, pending, bag.path, bag.current_file,
+                               bag.bytes_written, bag.error, done)
 
 
-def diagnostic_rows(counters, types, pending, bag_path, current_file, bytes_written, error=None):
+def diagnostic_rows(counters, types, pending, bag_path, current_file, bytes_written, error=None,
+                    finished=None):
     """(name, level, message, {key: value}) rows for /diagnostics: one per topic and one for
     the bag. counters: topic -> TopicCounter (subscribed topics); pending: topics without
-    a publisher yet."""
+    a publisher yet; finished: the bag row's text once the bag is closed."""
     rows = []
     for topic in sorted(counters):
         c = counters[topic]
@@ -85,6 +92,6 @@ def diagnostic_rows(counters, types, pending, bag_path, current_file, bytes_writ
                      {'received': 0, 'missed': 0}))
     bag_values = {'path': bag_path, 'current_file': current_file or '',
                   'bytes_written': bytes_written}
-    rows.append(('recorder: bag', ERROR if error else OK,
-                 str(error) if error else f'recording, {bytes_written} bytes written', bag_values))
+    text = str(error) if error else finished or f'recording, {bytes_written} bytes written'
+    rows.append(('recorder: bag', ERROR if error else OK, text, bag_values))
     return rows
