@@ -40,6 +40,8 @@ class ProcessGroup:
                                    stderr=subprocess.STDOUT, env=dict(os.environ, PYTHONUNBUFFERED='1'))
         log.close()
         self.processes[name] = process
+        with open(self.log_dir / 'pids.txt', 'a') as pids:   # for whoever must check on them
+            pids.write(f'{name} {process.pid}\n')
         return process
 
     def log(self, name: str) -> str:

@@ -1,0 +1,79 @@
+"""The main job end to end: launch_scripts/rig in a short mode, then its bag read back."""
+
+import math
+import re
+import subprocess
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+from lapping_sim.cli.analyse import analyse
+from lapping_sim.replay import REGIME_TOPIC, read_messages
+
+REPO = Path(__file__).resolve().parents[2]
+DATA_TOPICS = ('/lapping/force', '/lapping/deflection', '/lapping/poincare')
+
+
+@pytest.fixture(scope='module')
+def run(tmp_path_factory):
+    output = tmp_path_factory.mktemp('rig')
+    result = subprocess.run([str(REPO / 'launch_scripts' / 'rig'), '--step-duration', '2.5',
+                             '--real-time-factor', '2', '--output', str(output)],
+                            capture_output=True, text=True, timeout=600)
+    return result, output
+
+
+def test_the_rig_finds_the_three_regimes_in_order(run):
+    result, _ = run
+    assert result.returncode == 0, result.stdout + result.stderr
+    live = re.findall(r'^  t = .* N m  (.+?)\s+period', result.stdout, re.MULTILINE)
+    settled = [r for r in live if r not in ('transient', 'insufficient data')]
+    order = [r for i, r in enumerate(settled) if i == 0 or r != settled[i - 1]]
+    assert order == ['no separation', 'periodic impacts', 'chaotic']
+    assert 'offline analysis of the bag' in result.stdout
+
+
+def test_no_process_is_left_behind(run):
+    _, output = run
+    pids = [int(line.split()[1]) for line in (output / 'logs' / 'pids.txt').read_text().splitlines()]
+    assert len(pids) == 4
+    for pid in pids:
+        assert not Path(f'/proc/{pid}').exists() or 'Z' in Path(f'/proc/{pid}/stat').read_text().split()[2]
+
+
+def test_nothing_is_lost_and_every_message_decodes_with_mcap(run):
+    _, output = run
+    sequences = {topic: [] for topic in DATA_TOPICS}
+    counts = {}
+    for mcap_file in sorted((output / 'bag').glob('*.mcap')):
+        with open(mcap_file, 'rb') as f:
+            reader = make_reader(f, decoder_factories=[DecoderFactory()])
+            for _, channel, _, message in reader.iter_decoded_messages():
+                counts[channel.topic] = counts.get(channel.topic, 0) + 1
+                if channel.topic in sequences:
+                    sequences[channel.topic].append(message.sequence)
+    for topic, seen in sequences.items():
+        assert seen == list(range(1, len(seen) + 1)), topic    # from the first chunk, no gap
+    assert len(sequences['/lapping/force']) >= 375     # 7.5 s in chunks of 2 x 10 ms
+    assert {'/clock', '/diagnostics', REGIME_TOPIC, '/lapping/ultrasonic_amplitude'} <= set(counts)
+
+
+def test_online_and_offline_verdicts_are_the_same(run):
+    _, output = run
+    live = {(m.header.stamp.sec, m.header.stamp.nanosec): m
+            for _, _, m in read_messages(output / 'bag', {REGIME_TOPIC})}
+    _, offline = analyse(str(output / 'bag'), 'paper-regimes', 0.5)
+    matched = 0
+    for verdict in offline:
+        stamp = divmod(round(verdict.end_time * 1e9), 10 ** 9)
+        if stamp not in live:
+            continue
+        matched += 1
+        m = live[stamp]
+        assert (m.regime, m.period, m.contact_type) == (verdict.regime, verdict.period, verdict.contact_type)
+        for name in ('zero_one_k', 'lyapunov_exponent', 'confidence', 'peak_force'):
+            a, b = getattr(m, name), getattr(verdict, name)
+            assert (math.isnan(a) and math.isnan(b)) or a == b, name
+    assert matched >= len(offline) - 2     # the bag may end before the last verdict was published
