@@ -18,3 +18,16 @@ def find_executable(package, executable):
     if not (os.path.isfile(path) and os.access(path, os.X_OK)):
         raise LookupError(f'no executable {executable!r} in package {package!r} ({path})')
     return path
+
+
+# ROS domains per test suite, so that suites (and other sessions on the machine)
+# running at the same time never see each other's nodes. Fast DDS allows 0-232;
+# 201-232 stay free for the benchmarks.
+DOMAIN_RANGES = {'node': (1, 40), 'analyser': (41, 60), 'bag': (61, 100),
+                 'controller': (101, 120), 'rig': (121, 140)}
+
+
+def domain_for(suite):
+    """A domain id for this test process in the suite's range."""
+    low, high = DOMAIN_RANGES[suite]
+    return low + os.getpid() % (high - low + 1)

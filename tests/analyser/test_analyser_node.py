@@ -12,9 +12,9 @@ from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import Float64
 
 from lapping_sim import qos
-from ros_run import find_executable
+from ros_run import find_executable, domain_for
 
-DOMAIN_ID = 100 + os.getpid() % 100
+DOMAIN_ID = domain_for('analyser')
 CHUNKS_PER_VERDICT = 50          # 0.5 s of simulated time at the default chunk: one refresh slot
 
 

@@ -23,12 +23,12 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from ros_run import find_executable
+from ros_run import find_executable, domain_for
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
 MSG_DIR = os.path.join(REPO, 'src', 'lapping_msgs', 'msg')
-DOMAIN_ID = int(os.environ.get('LAPPING_BAG_TEST_DOMAIN_ID', 0)) or 200 + os.getpid() % 33
+DOMAIN_ID = int(os.environ.get('LAPPING_BAG_TEST_DOMAIN_ID', 0)) or domain_for('bag')
 DATA_TOPICS = ['/lapping/force', '/lapping/deflection', '/lapping/poincare']
 
 

@@ -16,9 +16,9 @@ from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 
 from lapping_sim import qos
-from ros_run import find_executable
+from ros_run import find_executable, domain_for
 
-DOMAIN_ID = int(os.environ.get('LAPPING_TEST_DOMAIN_ID', 0)) or 10 + os.getpid() % 90
+DOMAIN_ID = int(os.environ.get('LAPPING_TEST_DOMAIN_ID', 0)) or domain_for('node')
 DISCOVERY_TIMEOUT = 60.0   # s: node start-up (imports, kernel from cache) and discovery
 
 

@@ -1,6 +1,7 @@
 """The main job end to end: launch_scripts/rig in a short mode, then its bag read back."""
 
 import math
+import os
 import re
 import subprocess
 from pathlib import Path
@@ -11,6 +12,7 @@ from mcap_ros2.decoder import DecoderFactory
 
 from lapping_sim.cli.analyse import analyse
 from lapping_sim.replay import REGIME_TOPIC, read_messages
+from ros_run import domain_for
 
 REPO = Path(__file__).resolve().parents[2]
 DATA_TOPICS = ('/lapping/force', '/lapping/deflection', '/lapping/poincare')
@@ -21,7 +23,8 @@ def run(tmp_path_factory):
     output = tmp_path_factory.mktemp('rig')
     result = subprocess.run([str(REPO / 'launch_scripts' / 'rig'), '--step-duration', '2.5',
                              '--real-time-factor', '2', '--output', str(output)],
-                            capture_output=True, text=True, timeout=600)
+                            capture_output=True, text=True, timeout=600,
+                            env=dict(os.environ, ROS_DOMAIN_ID=str(domain_for('rig'))))
     return result, output
 
 
