@@ -2,12 +2,12 @@
 
 from rosbags.rosbag2 import StoragePlugin, Writer
 
+from lapping_sim.core.params import DEFAULT_PUBLISH_SAMPLE_RATE
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
 from lapping_sim.replay import typestore
 
 CHUNK_SECONDS = 0.01
-SAMPLE_RATE = 100_000.0
 
 
 def write_rig_bag(path, schedule, preset='paper-regimes', corrupt=None):
@@ -17,7 +17,7 @@ def write_rig_bag(path, schedule, preset='paper-regimes', corrupt=None):
          for name in ('LappingForce', 'MeshDeflection', 'PoincareSection')}
     header_t, time_t = store.types['std_msgs/msg/Header'], store.types['builtin_interfaces/msg/Time']
     rig = LappingRig(load_preset(preset))
-    decimation = round(1 / (SAMPLE_RATE * rig.grid.step_seconds))
+    decimation = rig.decimation_for(DEFAULT_PUBLISH_SAMPLE_RATE)
     with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
         conns = {name: writer.add_connection(topic, f'lapping_msgs/msg/{name}', typestore=store)
                  for name, topic in (('LappingForce', '/lapping/force'),

@@ -18,7 +18,7 @@ from rclpy.node import Node
 from std_msgs.msg import Header
 
 from . import qos as profiles
-from .analysis.settings import AnalysisSettings
+from .analysis.settings import REFRESH_PERIOD, AnalysisSettings
 from .analysis.stream import Analyser
 from .core.presets import DEFAULT_PRESET, load_preset
 from .messages import RigStream, verdict_values
@@ -43,7 +43,7 @@ class AnalyserNode(Node):
             if f.name != 'backlash':
                 overrides[f.name] = self.declare_parameter(f.name, f.default).value
         self.stream = RigStream(Analyser(1.0 / mesh_frequency, AnalysisSettings().replace(**overrides)),
-                                self.declare_parameter('refresh_period', 0.5).value)
+                                self.declare_parameter('refresh_period', REFRESH_PERIOD).value)
         self.last_regime = None
         self.regime_pub = self.create_publisher(RegimeClassification, 'lapping/regime', qos.REGIME)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)

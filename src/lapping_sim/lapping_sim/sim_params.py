@@ -25,7 +25,8 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.parameter import Parameter
 
 from .core.errors import ParameterError
-from .core.params import RigParameters, derive, parameter_info, parameter_names
+from .core.params import (DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters, derive, parameter_info,
+                          parameter_names)
 from .core.presets import DEFAULT_PRESET, load_preset, preset_names
 from .core.rig import step_grid
 
@@ -48,7 +49,7 @@ SERVICES = (
 )
 
 
-DEFAULT_SAMPLE_RATE = 100_000.0   # Hz: resolves the 21 kHz motion, light enough for 10x
+DEFAULT_SAMPLE_RATE = DEFAULT_PUBLISH_SAMPLE_RATE
 
 
 @dataclass(frozen=True)

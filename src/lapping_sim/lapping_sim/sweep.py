@@ -19,11 +19,10 @@ import numpy as np
 
 from .analysis.settings import AnalysisSettings
 from .analysis.stream import Analyser, chunks_from_rig
-from .core.params import RigParameters
+from .core.params import DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters
 from .core.rig import LappingRig
 
 CHUNK_SECONDS = 0.01
-SAMPLE_RATE = 100_000.0   # Hz, as a rig node would publish
 
 
 @dataclass(frozen=True)
@@ -54,7 +53,7 @@ def sweep_direction(params: RigParameters, amplitudes: list[float], direction: s
                     settle: float, window: float, done: Any = None) -> list[SweepPoint]:
     """One direction, continuing from point to point; puts a token in done after each."""
     rig = LappingRig(params)
-    decimation = rig.decimation_for(SAMPLE_RATE)
+    decimation = rig.decimation_for(DEFAULT_PUBLISH_SAMPLE_RATE)
     chunk_steps = rig.steps_for(CHUNK_SECONDS)
     settings = AnalysisSettings(backlash=params.backlash, window_strobes=max(
         1100, math.ceil(window / rig.derived.strobe_period)))

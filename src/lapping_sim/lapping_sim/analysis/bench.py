@@ -16,10 +16,11 @@ import statistics
 import time
 from typing import Any
 
-from .settings import DEFAULT_SETTINGS, AnalysisSettings
+from ..core.params import DEFAULT_PUBLISH_SAMPLE_RATE
+from .settings import DEFAULT_SETTINGS, REFRESH_PERIOD, AnalysisSettings
 from .stream import Analyser, chunks_from_rig
 
-SAMPLE_RATE = 20e3          # Hz, the simulator node's default publish_sample_rate
+SAMPLE_RATE = DEFAULT_PUBLISH_SAMPLE_RATE   # Hz, what the simulator node publishes by default
 CHUNK_SECONDS = 0.01        # s simulated per chunk (node: chunk_period 0.01 s x real_time_factor 1)
 AMPLITUDE = 16.5            # N m, chaotic on paper-regimes: the most expensive verdict
 TRANSIENT_SECONDS = 0.2     # s simulated before the window
@@ -62,7 +63,8 @@ def run_benchmark(sample_rate: float = SAMPLE_RATE, amplitude: float = AMPLITUDE
     classify_s = statistics.median(classify)
     ingest_per_sim_s = statistics.median(ingest) / simulated
     window = verdict.window_length
-    capacity = window / (classify_s + ingest_per_sim_s * window)
+    # the analyser node classifies its window once every REFRESH_PERIOD of simulated time
+    capacity = REFRESH_PERIOD / (classify_s + ingest_per_sim_s * REFRESH_PERIOD)
     return {
         'classify_ms': classify_s * 1e3,
         'window_s': window,
@@ -88,8 +90,8 @@ def report(figures: dict[str, Any]) -> list[str]:
         f'T_a = {figures["amplitude_n_m"]:g} N m ({figures["regime"]})',
         f'classify: {figures["classify_ms"]:.1f} ms per window; ingest: '
         f'{figures["ingest_ms_per_simulated_s"]:.2f} ms per simulated second',
-        f'capacity: {figures["realtime_capacity"]:.1f} x real time on one core, classifying each '
-        f'window once ({"keeps" if figures["keeps_up_at_10x"] else "does not keep"} up at 10x; '
+        f'capacity: {figures["realtime_capacity"]:.1f} x real time on one core, classifying every '
+        f'{REFRESH_PERIOD:g} s simulated ({"keeps" if figures["keeps_up_at_10x"] else "does not keep"} up at 10x; '
         f'at 10x, verdicts no more often than every {figures["min_refresh_period_at_10x_s"]:.3f} s '
         f'simulated)',
         f'classify_ms={figures["classify_ms"]:.2f} window_s={figures["window_s"]:.4f} '

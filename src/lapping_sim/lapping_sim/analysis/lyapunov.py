@@ -28,6 +28,7 @@ from .errors import AnalysisError, InsufficientDataError
 MAP_DIMENSION = 4               # embedding dimension for strobe (map) series
 FLOW_DIMENSION = 5              # for sampled flows (x, x', two forcing phases: attractor dim < 2.5)
 MAX_POINTS = 4000               # embedded points used (the most recent); Rosenstein's tests use 1000-5000
+LAG_SAMPLES = 1 << 14     # recent samples whose autocorrelation sets the delay (many periods)
 FIT_FRACTION = 0.7              # fit while y(k) < y(0) + FIT_FRACTION (max y - y(0)): before saturation
 HORIZON_PERIODS = 10            # divergence followed for this many mean periods
 MIN_HORIZON = 10                # steps
@@ -120,7 +121,7 @@ def rosenstein(values: ArrayLike, sample_period: float = 1.0, dimension: int = M
     stride = count('step', step, low=1)
     s = series('series', values, min_length=2)[::stride]
     m, tau = count('dimension', dimension, low=1), count('lag', lag, low=1)
-    period = mean_period(s)
+    period = mean_period(s[-min(s.size, LAG_SAMPLES):])   # the recent part: many periods, a cheap FFT
     w = count('theiler', theiler, low=0) if theiler is not None else max(1, math.ceil(period))
     k_max = (count('horizon', horizon, low=2) if horizon is not None
              else max(MIN_HORIZON, math.ceil(HORIZON_PERIODS * period)))
@@ -166,7 +167,7 @@ def flow_lyapunov(values: ArrayLike, sample_period: float, dimension: int = FLOW
     possible, and embedded with lag 1 in the strided samples.
     """
     s = series('series', values, min_length=16)
-    tail = s[-min(s.size, 1 << 16):]
+    tail = s[-min(s.size, LAG_SAMPLES):]
     delay = embedding_lag(tail, lag_method)
     return rosenstein(s, sample_period, dimension, lag=1, max_points=max_points, step=delay,
                       fit_fraction=fit_fraction)

@@ -10,6 +10,10 @@ from . import lyapunov, period, spectrum, zero_one
 from .errors import AnalysisError
 
 
+# s of simulated time between verdicts of the analyser node and of lapping-analyse
+REFRESH_PERIOD = 0.5
+
+
 @dataclass(frozen=True)
 class AnalysisSettings:
     """Defaults from the literature cited in each module; units in the comments."""
@@ -42,7 +46,7 @@ class AnalysisSettings:
     lyapunov_min_fit_quality: float = 0.7                   # R^2 for the exponent's sign to count
     # Force spectrum.
     spectrum_segment: int = spectrum.SEGMENT                # samples per Welch segment
-    spectrum_max_samples: int = 1 << 17                     # most recent samples used for the PSD
+    spectrum_max_samples: int = 1 << 15                     # most recent samples used for the PSD
 
     def __post_init__(self) -> None:
         for name in ('window_strobes', 'min_strobes', 'max_samples', 'max_period',

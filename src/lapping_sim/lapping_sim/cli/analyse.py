@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.classify import Verdict
-from ..analysis.settings import AnalysisSettings
+from ..analysis.settings import REFRESH_PERIOD, AnalysisSettings
 from ..analysis.stream import Analyser
 from ..core.presets import DEFAULT_PRESET, load_preset, preset_names
 from ..messages import RigStream
@@ -121,8 +121,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('bag', help='rosbag2 directory (MCAP) recorded from the rig')
     parser.add_argument('--preset', default=DEFAULT_PRESET, choices=preset_names(),
                         help='rig preset the bag was recorded with: backlash and mesh frequency')
-    parser.add_argument('--refresh-period', type=float, default=0.5,
-                        help='simulated seconds between verdicts, as the analyser node (default 0.5)')
+    parser.add_argument('--refresh-period', type=float, default=REFRESH_PERIOD,
+                        help=f'simulated seconds between verdicts, as the analyser node '
+                             f'(default {REFRESH_PERIOD:g})')
     parser.add_argument('--json', metavar='FILE', help='write the table and every verdict as JSON')
     parser.add_argument('--plots', metavar='DIR', help='write PNG figures here')
     return parser

@@ -20,6 +20,7 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 
 from .. import qos
+from ..analysis.settings import REFRESH_PERIOD
 from ..core.presets import DEFAULT_PRESET, preset_names
 from ..processes import LaunchError, ProcessGroup
 from ..replay import BagError
@@ -124,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
         codes = processes.stop_all()
         monitor.close()
     print('processes stopped: ' + ', '.join(f'{n} ({c})' for n, c in codes.items()), flush=True)
-    segments, verdicts = offline.analyse(str(bag), args.preset, 0.5)
+    segments, verdicts = offline.analyse(str(bag), args.preset, REFRESH_PERIOD)
     table = offline.rows(segments)
     print('\noffline analysis of the bag (lapping-analyse):')
     offline.print_table(table)

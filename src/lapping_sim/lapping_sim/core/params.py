@@ -18,6 +18,10 @@ from .errors import ParameterError
 
 TE_KINDS = ('none', 'sine', 'parabolic')
 
+# Samples per simulated second a rig node publishes by default: about five per
+# cycle of the 21 kHz ultrasonic motion (below 2 f_a it would alias).
+DEFAULT_PUBLISH_SAMPLE_RATE = 100_000.0   # Hz
+
 # Two excitation frequencies are treated as commensurate when their ratio is a
 # fraction with at most this denominator (mesh cycles per strobe period).
 MAX_MESH_CYCLES_PER_STROBE = 1000
