@@ -31,6 +31,11 @@ def run(node_class, prog, description, args=None):
     except CONFIGURATION_ERRORS as error:
         print(f'{prog.split()[-1]}: {error}', file=sys.stderr)
         return 2
+    except RuntimeError:
+        # rclpy can fail to take a message that was in flight when SIGINT shut the
+        # context down; that is the shutdown asked for, anything else is not
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()
