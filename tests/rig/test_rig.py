@@ -80,3 +80,22 @@ def test_online_and_offline_verdicts_are_the_same(run):
             a, b = getattr(m, name), getattr(verdict, name)
             assert (math.isnan(a) and math.isnan(b)) or a == b, name
     assert matched >= len(offline) - 2     # the bag may end before the last verdict was published
+
+
+def test_an_interrupted_rig_stops_every_process(tmp_path):
+    import signal
+    import time
+    rig = subprocess.Popen([str(REPO / 'launch_scripts' / 'rig'), '--output', str(tmp_path)],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                           env=dict(os.environ, ROS_DOMAIN_ID=str(domain_for('rig_interrupted'))))
+    pids_file = tmp_path / 'logs' / 'pids.txt'
+    deadline = time.monotonic() + 120
+    while not (pids_file.exists() and len(pids_file.read_text().splitlines()) == 4):
+        assert time.monotonic() < deadline and rig.poll() is None
+        time.sleep(0.2)
+    rig.send_signal(signal.SIGTERM)
+    _, err = rig.communicate(timeout=60)
+    assert rig.returncode == 130 and 'interrupted' in err
+    for line in pids_file.read_text().splitlines():
+        pid = int(line.split()[1])
+        assert not Path(f'/proc/{pid}').exists(), line
