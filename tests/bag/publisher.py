@@ -18,19 +18,11 @@ import time
 
 from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection, RegimeClassification
 import rclpy
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
-DATA = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                  reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
-CLOCK = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                   reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE)
-LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                     reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
-COMMAND = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+from lapping_sim.qos import CLOCK, COMMAND, DATA, REGIME as LATCHED
 
 TOPICS = {   # short name: (topic, type, qos, waits for a subscriber)
     'force': ('/lapping/force', LappingForce, DATA, True),
