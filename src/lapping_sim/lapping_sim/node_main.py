@@ -1,11 +1,13 @@
 """main() of every node: --help before rclpy starts, init, spin, clean shutdown."""
 
 import argparse
+import signal
 import sys
 
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from .core.errors import ParameterError, PresetError
@@ -13,6 +15,12 @@ from .core.errors import ParameterError, PresetError
 # A node that cannot start from its parameters says why in one line and exits 2.
 CONFIGURATION_ERRORS = (ParameterError, PresetError, InvalidParameterValueException,
                         InvalidParameterTypeException)
+# Longest wait of the executor, s: how soon a signal is acted upon.
+SPIN_TIMEOUT = 0.1
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
 
 
 def run(node_class, prog, description, args=None):
@@ -21,21 +29,23 @@ def run(node_class, prog, description, args=None):
         prog=prog, description=description,
         usage='%(prog)s [-h] [--ros-args -p NAME:=VALUE ... --params-file FILE]',
         formatter_class=argparse.RawDescriptionHelpFormatter).parse_args(remove_ros_args(argv)[1:])
-    rclpy.init(args=argv)
+    # SIGINT and SIGTERM become KeyboardInterrupt between two executor waits, never in the
+    # middle of taking a message (rclpy's own handler shuts the context down under a take,
+    # which can leave the node impossible to destroy).
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGTERM, _interrupt)
     node = None
     try:
         node = node_class()
-        rclpy.spin(node)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except CONFIGURATION_ERRORS as error:
         print(f'{prog.split()[-1]}: {error}', file=sys.stderr)
         return 2
-    except RuntimeError:
-        # rclpy can fail to take a message that was in flight when SIGINT shut the
-        # context down; that is the shutdown asked for, anything else is not
-        if rclpy.ok():
-            raise
     finally:
         if node is not None:
             node.destroy_node()
