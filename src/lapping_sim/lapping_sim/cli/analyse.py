@@ -105,12 +105,12 @@ def print_table(table: list[dict]) -> None:
               f'{r["zero_one_k"]:>5.2f} {r["peak_force"]:>9.4g} {r["rms_force"]:>8.4g}')
 
 
-def _json_safe(value):
+def json_safe(value):
     """NaN and infinities are not JSON: write them as null."""
     if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
+        return {k: json_safe(v) for k, v in value.items()}
     if isinstance(value, list):
-        return [_json_safe(v) for v in value]
+        return [json_safe(v) for v in value]
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value
@@ -140,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     print_table(table)
     if args.json:
         document = {'bag': args.bag, 'segments': table, 'verdicts': [asdict(v) for v in verdicts]}
-        Path(args.json).write_text(json.dumps(_json_safe(document), indent=1))
+        Path(args.json).write_text(json.dumps(json_safe(document), indent=1))
         print(f'json: {args.json}')
     if args.plots:
         from ..plots import plot_analysis

@@ -129,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     table = offline.rows(segments)
     print('\noffline analysis of the bag (lapping-analyse):')
     offline.print_table(table)
-    (output / 'analysis.json').write_text(json.dumps(offline._json_safe(
+    (output / 'analysis.json').write_text(json.dumps(offline.json_safe(
         {'bag': str(bag), 'segments': table, 'live_regimes': [v.regime_name for v in monitor.verdicts]}),
         indent=1))
     from ..plots import plot_analysis
