@@ -1,0 +1,103 @@
+"""The controller's lockstep loop against the core, without middleware.
+
+The same chunks the simulator node publishes (as duck-typed messages), the same
+RigStream + Analyser the analyser node runs, the same RefreshSchedule and search
+as the controller node: T_a changes right after the chunk that makes a verdict
+due. So this predicts, bit for bit, the probe history of a lockstep controller
+run on a fresh simulator with the same rig parameters.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import SimpleNamespace
+
+from ..analysis.classify import Verdict
+from ..analysis.settings import AnalysisSettings
+from ..analysis.stream import Analyser
+from ..core.params import RigParameters
+from ..core.presets import load_preset
+from ..core.rig import LappingRig
+from ..messages import RigStream
+from .loop import DONE, PROBE, ControlLoop, Settled
+from .search import AmplitudeSearch, SearchSettings
+
+
+@dataclass
+class OfflineRun:
+    loop: ControlLoop
+    rig: LappingRig           # as the run left it: at the settled amplitude
+    verdicts: list[Verdict] = field(default_factory=list)
+    chunks: int = 0
+    sim_time: float = 0.0   # s
+
+    @property
+    def search(self) -> AmplitudeSearch:
+        return self.loop.search
+
+
+def _time(seconds: float) -> SimpleNamespace:
+    """As rig_messages.to_time: whole nanoseconds."""
+    sec, nanosec = divmod(round(seconds * 1e9), 10**9)
+    return SimpleNamespace(sec=sec, nanosec=nanosec)
+
+
+def chunk_messages(rig: LappingRig, c: Any, sequence: int, sample_period: float) -> tuple:
+    header = SimpleNamespace(stamp=_time(c.time[0] if len(c.time) else rig.time))
+    stats = dict(header=header, sequence=sequence, sample_period=sample_period,
+                 ultrasonic_amplitude=c.amplitude, peak_force=c.peak_force, rms_force=c.rms_force,
+                 min_deflection=c.min_deflection, max_deflection=c.max_deflection,
+                 drive_side_impacts=c.drive_side_impacts, back_side_impacts=c.back_side_impacts)
+    return (SimpleNamespace(force=c.force, **stats),
+            SimpleNamespace(deflection=c.deflection, deflection_rate=c.deflection_rate, **stats))
+
+
+def run_offline(settings: SearchSettings = SearchSettings(), params: RigParameters | None = None,
+                chunk_seconds: float = 0.01, sample_rate: float = 100_000.0,
+                refresh_period: float = 0.5, max_chunks_per_step: int = 50,
+                max_seconds: float = 600.0) -> OfflineRun:
+    """Run the search on a fresh rig (default: the default preset) until done or max_seconds.
+
+    Steps in the node's batches; each batch is integrated chunk by chunk and its
+    messages fed to the ControlLoop as the node would receive them.
+    """
+    params = params or load_preset()
+    rig = LappingRig(params)
+    decimation, carry = rig.decimation_for(sample_rate), 0.0
+    stream = RigStream(Analyser(1.0 / params.mesh_frequency,
+                                AnalysisSettings(backlash=params.backlash)), refresh_period)
+    run = OfflineRun(ControlLoop(AmplitudeSearch(settings), refresh_period), rig)
+    loop, strobe_sequence, action = run.loop, 0, PROBE
+    while action != DONE and rig.time < max_seconds:
+        rig.amplitude = loop.search.current
+        for _ in range(loop.batch(max_chunks_per_step)):
+            # the simulator node's chunk: whole steps, the fraction carried to the next one
+            carry += 1 * 1.0 * chunk_seconds / rig.grid.step_seconds
+            steps = round(carry)
+            carry -= steps
+            c = rig.advance(steps, decimation)
+            run.chunks += 1
+            force, deflection = chunk_messages(rig, c, run.chunks, decimation * rig.grid.step_seconds)
+            verdicts = [stream.force(force), stream.deflection(deflection)]
+            if len(c.strobe_time):
+                strobe_sequence += 1
+                verdicts.append(stream.poincare(SimpleNamespace(
+                    sequence=strobe_sequence, strobe_period=rig.derived.strobe_period,
+                    first_strobe_time=float(c.strobe_time[0]), x=c.strobe_x, x_dot=c.strobe_x_dot)))
+            for verdict in filter(None, verdicts):
+                run.verdicts.append(verdict)
+                stamp = _time(verdict.end_time)   # as the message carries it
+                loop.verdict(verdict, stamp.sec + stamp.nanosec * 1e-9)
+            loop.chunk(force, force.header.stamp.sec + force.header.stamp.nanosec * 1e-9)
+        action = loop.stepped(run.chunks)
+        if action is None:
+            raise AssertionError(f'no verdict where one is due, at t = {rig.time:.9f} s')
+    run.sim_time = rig.time
+    if loop.search.result is not None:
+        rig.amplitude = loop.search.result   # what the node commands at the end
+    return run
+
+
+def report(run: OfflineRun) -> Settled:
+    """What the controller node would command and report (its stdout line, bit for bit)."""
+    return run.loop.report()
