@@ -34,6 +34,7 @@ setup(
             'lapping-bag = lapping_sim.cli.bag:main',
             'scenario_player = lapping_sim.scenario_player_node:main',
             'lapping-rig = lapping_sim.cli.rig:main',
+            'controller = lapping_sim.controller_node:main',
         ],
     },
 )

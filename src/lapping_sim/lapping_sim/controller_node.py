@@ -1,0 +1,136 @@
+"""The controller node (`ros2 run lapping_sim controller`): closed-loop search for the operating point.
+
+It finds the largest T_a with periodic impacts (lapping_sim.control.search) from the
+analyser's verdicts on lapping/regime. In lockstep (default) it sets the simulator's
+ultrasonic_amplitude parameter and calls lapping/step, each batch ending on the chunk that
+makes a verdict due (control.loop), so every run probes alike; else it commands
+lapping/ultrasonic_amplitude (re-sent every 0.2 s) and waits on the running rig's verdicts.
+At the end it commands the settled T_a and prints `controller: settled amplitude=X ...`.
+All decisions are control.loop.ControlLoop's; this node does the ROS input and output.
+"""
+
+import sys
+import time
+
+from lapping_msgs.msg import LappingForce, RegimeClassification
+from lapping_msgs.srv import Step
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.duration import Duration
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from std_msgs.msg import Float64
+
+from . import qos as profiles
+from .control.loop import DONE, PROBE, STEP, ControlLoop
+from .control.parameters import NODE_PARAMETERS, SEARCH_PARAMETERS, help_text
+from .control.search import AmplitudeSearch, SearchSettings
+from .messages import stamp_seconds
+from .node_main import run
+
+
+def guarded(callback):
+    """rclpy keeps an exception of a future's done-callback in a task nobody awaits: exit."""
+    def call(self, future):
+        try:
+            return callback(self, future)
+        except Exception as error:
+            self.get_logger().fatal(f'{callback.__name__}: {type(error).__name__}: {error}')
+            raise SystemExit(3) from error
+    return call
+
+
+class ControllerNode(Node):
+    def __init__(self, qos=profiles):
+        super().__init__('controller')
+        declare = lambda name, default, text: self.declare_parameter(  # noqa: E731
+            name, default, ParameterDescriptor(description=text, dynamic_typing=True)).value
+        self.p = p = {n: declare(n, d, t) for n, d, t in NODE_PARAMETERS}
+        search = AmplitudeSearch(SearchSettings.from_parameters(
+            {n: declare(n, d, t) for n, d, t in SEARCH_PARAMETERS}))
+        self.loop = ControlLoop(search, float(p['refresh_period']), bool(p['lockstep']),
+                                self.get_logger().info)
+        self.command = self.create_publisher(Float64, 'lapping/ultrasonic_amplitude', qos.COMMAND)
+        self.forces = self.create_subscription(LappingForce, 'lapping/force', lambda m: self.do(
+            self.loop.chunk(m, stamp_seconds(m.header))), qos.DATA)
+        self.create_subscription(RegimeClassification, 'lapping/regime', lambda m: self.do(
+            self.loop.verdict(m, stamp_seconds(m.header))), qos.REGIME)
+        self.step_client = self.create_client(Step, 'lapping/step')
+        self.parameters = AsyncParameterClient(self, p['simulator_node'])
+        self.state, self.ready_since, self.progress = 'waiting', None, time.monotonic()
+        self.create_timer(0.2, self.tick)
+
+    def ready(self):
+        """The simulator is up, an analyser listens on every data topic, and so do we."""
+        ready = self.forces.get_publisher_count() >= 1 and self.count_publishers('lapping/regime') \
+            and all(self.count_subscribers(t) for t in ('lapping/deflection', 'lapping/poincare'))
+        return ready and (not self.p['lockstep'] or (
+            self.step_client.service_is_ready() and self.parameters.services_are_ready()))
+
+    def tick(self):
+        """Start once ready for start_delay s; then re-send the command, watch the progress."""
+        now, s = time.monotonic(), self.loop.search
+        if self.state == 'waiting':
+            self.ready_since = (self.ready_since or now) if self.ready() else None
+            if self.ready_since is not None and now - self.ready_since >= self.p['start_delay']:
+                self.state = 'running'
+                self.do(PROBE)
+        elif self.state == 'running':
+            if not self.p['lockstep']:
+                self.command.publish(Float64(data=float(s.current)))
+            if 0 < self.p['progress_timeout'] < now - self.progress:
+                self.finish(f'no progress for {self.p["progress_timeout"]:g} s (does the analyser '
+                            'get every chunk? is the simulator in lockstep?)')
+
+    def do(self, action):
+        if action is None or self.state != 'running':
+            return
+        self.progress = time.monotonic()
+        {STEP: self.step, PROBE: self.probe, DONE: self.finish}[action]()
+
+    def probe(self):
+        a = float(self.loop.search.current)
+        self.get_logger().info(f'probe T_a = {a:g} N m ({self.loop.search.phase})')
+        if self.p['lockstep']:
+            self.parameters.set_parameters([Parameter('ultrasonic_amplitude', value=a)]
+                                           ).add_done_callback(self.on_set)
+        else:
+            self.command.publish(Float64(data=a))
+
+    @guarded
+    def on_set(self, future):
+        result = future.result().results[0]
+        if not result.successful:
+            return self.finish(f'simulator refused T_a = {self.loop.search.current:g} N m: '
+                               f'{result.reason}')
+        self.do(STEP)
+
+    def step(self):
+        request = Step.Request(chunks=self.loop.batch(int(self.p['max_chunks_per_step'])))
+        self.step_client.call_async(request).add_done_callback(self.on_stepped)
+
+    @guarded
+    def on_stepped(self, future):
+        response = future.result()
+        if not response.success:
+            return self.finish(f'step failed: {response.message}')
+        self.do(self.loop.stepped(response.sequence))
+
+    def finish(self, error=''):
+        log, search = self.get_logger(), self.loop.search
+        log.info('probes: ' + '; '.join(map(str, search.history)))
+        settled, self.state = self.loop.report(error), 'finished'
+        (log.info if settled.verified else log.error)(f'{error or search.reason}; {settled.text}')
+        print(settled.line, flush=True)
+        self.command.publish(Float64(data=float(settled.amplitude)))
+        self.command.wait_for_all_acked(Duration(seconds=2.0))
+        if self.p['exit_when_settled']:
+            raise SystemExit(0 if settled.verified else 1)
+
+
+def main(args=None):
+    return run(ControllerNode, 'ros2 run lapping_sim controller', __doc__ + help_text(), args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
