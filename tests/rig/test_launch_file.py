@@ -12,7 +12,7 @@ def test_launch_file_is_installed_and_names_real_executables():
     executables = {kw.value.value for node in ast.walk(tree) if isinstance(node, ast.Call)
                    for kw in node.keywords if kw.arg == 'executable'}
     assert executables == {'simulator', 'analyser', 'recorder', 'scenario_player', 'controller'}
-    for name in executables - {'controller'}:   # the controller lands with its own issue
+    for name in executables:
         find_executable('lapping_sim', name)
     functions = [n.name for n in tree.body if isinstance(n, ast.FunctionDef)]
     assert functions == ['generate_launch_description']

@@ -99,3 +99,15 @@ def test_an_interrupted_rig_stops_every_process(tmp_path):
     for line in pids_file.read_text().splitlines():
         pid = int(line.split()[1])
         assert not Path(f'/proc/{pid}').exists(), line
+
+
+def test_the_rig_with_its_controller_settles_where_the_core_predicts(tmp_path):
+    from lapping_sim.control.offline import report, run_offline
+    result = subprocess.run([str(REPO / 'launch_scripts' / 'rig'), '--controller',
+                             '--output', str(tmp_path)], capture_output=True, text=True, timeout=600,
+                            env=dict(os.environ, ROS_DOMAIN_ID=str(domain_for('rig'))))
+    assert result.returncode == 0, result.stdout + result.stderr
+    settled = [line for line in result.stdout.splitlines() if 'settled amplitude=' in line]
+    assert settled == [report(run_offline()).line]      # lockstep: the same on every run
+    amplitude = float(re.search(r'amplitude=([0-9.]+)', settled[0]).group(1))
+    assert 11.0 <= amplitude <= 11.5                     # periodic impacts, just below chaos

@@ -29,6 +29,10 @@ from . import analyse as offline
 
 DATA_TOPICS = ('/lapping/force', '/lapping/deflection', '/lapping/poincare')
 START_TIMEOUT = 90.0   # s: node start-up (imports, compiled kernel from cache) and discovery
+# s between the graph showing every subscription and releasing the rig: a lost discovery
+# message is repaired only at Fast DDS's next heartbeat (3 s), and until then the
+# publisher may not yet deliver to a subscriber the graph already lists
+MATCH_GRACE = 3.5
 
 
 class Monitor:
@@ -101,6 +105,7 @@ def run(args: argparse.Namespace) -> int:
         # The rig holds still (lockstep) until the recorder and analyser listen to every data topic.
         monitor.wait_for(lambda: all(monitor.node.count_subscribers(t) >= 2 for t in DATA_TOPICS),
                          START_TIMEOUT, 'recorder and analyser subscribing', processes)
+        monitor.spin(MATCH_GRACE)
         if args.controller:
             print(f'{args.preset}: controller in the loop (lockstep)', flush=True)
             processes.start('controller', 'controller')
