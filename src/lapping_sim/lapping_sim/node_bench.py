@@ -16,6 +16,7 @@ Prints the figures, then one JSON line with all of them.
 """
 
 import argparse
+import gc
 import json
 import os
 import random
@@ -103,7 +104,21 @@ def measure_cpu(probe, pid, seconds):
     return (cpu_seconds(pid) - cpu0) / (time.monotonic() - wall0)
 
 
+def timer_jitter(period, seconds):
+    """How late a plain sleep of one chunk period wakes on this machine: the floor under
+    any latency a timer-driven node can show (virtual machines have pauses of tens of ms)."""
+    late, end = [], time.monotonic() + seconds
+    while time.monotonic() < end:
+        start = time.monotonic()
+        time.sleep(period)
+        late.append(time.monotonic() - start - period)
+    return np.array(late)
+
+
 def measure_latency(probe, count, chunk_period):
+    # the probe keeps every message; freeze them so its own collections do not pose as latency
+    gc.collect()
+    gc.freeze()
     latencies = []
     for i in range(count):
         value = 1.0 + 0.125 * (i % 64)   # exact in binary; consecutive values differ
@@ -156,6 +171,9 @@ def main(argv=None):
         rate = 1.0 / probe.forces[-1][1].sample_period
         cpu = measure_cpu(probe, proc.pid, args.cpu_seconds)
         print(f'CPU at real-time factor 1: {100 * cpu:.1f} % of one core')
+        jitter = timer_jitter(chunk_period, 3.0)
+        print(f'this machine: a {1e3 * chunk_period:g} ms sleep wakes late by p99 '
+              f'{1e3 * np.percentile(jitter, 99):.2f} ms, max {1e3 * jitter.max():.2f} ms')
         latency = measure_latency(probe, args.commands, chunk_period)
         p50, p99 = np.percentile(latency, 50), np.percentile(latency, 99)
         print(f'command-to-effect latency over {len(latency)} commands: p50 {1e3 * p50:.2f} ms, '
@@ -175,6 +193,8 @@ def main(argv=None):
               f'(publishing at {rate:.6g} Hz samples)')
         print(json.dumps({'max_real_time_factor': best, 'latency_p50_ms': round(1e3 * p50, 3),
                           'latency_p99_ms': round(1e3 * p99, 3),
+                          'sleep_late_p99_ms': round(1e3 * np.percentile(jitter, 99), 3),
+                          'sleep_late_max_ms': round(1e3 * jitter.max(), 3),
                           'chunk_period_ms': 1e3 * chunk_period,
                           'cpu_share_at_real_time': round(cpu, 4), 'sample_rate_hz': rate,
                           'factors': tried}))

@@ -1,6 +1,7 @@
 """main() of every node: --help before rclpy starts, init, spin, clean shutdown."""
 
 import argparse
+import gc
 import signal
 import sys
 
@@ -37,6 +38,9 @@ def run(node_class, prog, description, args=None):
     node = None
     try:
         node = node_class()
+        # Start-up objects (numba, rclpy, numpy) would make every full garbage collection
+        # a pause of tens of ms in the callbacks; freezing them leaves only what runs.
+        gc.freeze()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         while rclpy.ok():
