@@ -58,6 +58,9 @@ def test_live_verdicts_follow_the_route_to_chaos(rig):
     assert spin_until(executor, lambda: step.service_is_ready() and command.get_subscription_count()
                       and node.count_publishers('lapping/regime'))
     assert spin_until(executor, lambda: node.count_subscribers('lapping/poincare') >= 1)
+    # the graph lists a subscription before the publisher may deliver to it: a lost discovery
+    # message is repaired at Fast DDS's next heartbeat (3 s)
+    spin_until(executor, lambda: False, timeout=3.5)
     final, first = {}, {}
     for amplitude in (0.0, 10.0, 16.5):
         command.publish(Float64(data=amplitude))
