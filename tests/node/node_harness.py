@@ -65,6 +65,7 @@ class Ros:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self._param_clients = {}
+        self._subscriptions = {}
 
     def close(self):
         self.executor.shutdown()
@@ -87,9 +88,18 @@ class Ros:
     def collect(self, msg_type, topic, profile=qos.DATA):
         """Subscribe; return the list that receives (wall time, message) pairs."""
         received = []
-        self.node.create_subscription(msg_type, topic,
-                                      lambda m: received.append((time.monotonic(), m)), profile)
+        self._subscriptions[id(received)] = self.node.create_subscription(
+            msg_type, topic, lambda m: received.append((time.monotonic(), m)), profile)
         return received
+
+    def wait_matched(self, *collected, grace=1.0):
+        """Until the subscriptions behind these collect() lists have matched a publisher,
+        then a grace period for the publisher's side (a rig stepped at once must not
+        publish into the gap between the two)."""
+        subscriptions = [self._subscriptions[id(c)] for c in collected]
+        assert self.spin_until(lambda: all(s.get_publisher_count() > 0 for s in subscriptions)), \
+            'no publisher matched'
+        self.spin_for(grace)
 
     def publisher(self, msg_type, topic, profile=qos.COMMAND):
         pub = self.node.create_publisher(msg_type, topic, profile)

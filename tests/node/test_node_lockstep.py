@@ -23,6 +23,7 @@ def run(ros, start_simulator, namespace, *extra):
     sim = start_simulator('-p', 'lockstep:=true', '-p', f'chunk_period:={CHUNK_PERIOD}',
                           '-p', f'real_time_factor:={RTF}', '-p', f'publish_sample_rate:={RATE}',
                           *extra, namespace=namespace)
+    ros.wait_matched(*topics.values())
     replies = []
     for chunks, amplitude in SCRIPT:
         if amplitude is not None:
