@@ -20,21 +20,20 @@ CONFIGURATION_ERRORS = (ParameterError, PresetError, InvalidParameterValueExcept
 SPIN_TIMEOUT = 0.1
 
 
-def _interrupt(signum, frame):
-    raise KeyboardInterrupt
-
-
 def run(node_class, prog, description, args=None):
     argv = sys.argv if args is None else args
     argparse.ArgumentParser(
         prog=prog, description=description,
         usage='%(prog)s [-h] [--ros-args -p NAME:=VALUE ... --params-file FILE]',
         formatter_class=argparse.RawDescriptionHelpFormatter).parse_args(remove_ros_args(argv)[1:])
-    # SIGINT and SIGTERM become KeyboardInterrupt between two executor waits, never in the
-    # middle of taking a message (rclpy's own handler shuts the context down under a take,
-    # which can leave the node impossible to destroy).
+    # SIGINT and SIGTERM only ask the loop below to stop. An exception raised by a signal
+    # handler lands wherever Python happens to be, and inside rclpy's take of a message it
+    # turns into a RuntimeError (rclpy's own handler, which shuts the context down under a
+    # take, can even leave the node impossible to destroy).
+    stop = []
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGTERM, _interrupt)
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.append(True))
     node = None
     try:
         node = node_class()
@@ -43,9 +42,9 @@ def run(node_class, prog, description, args=None):
         gc.freeze()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        while rclpy.ok():
+        while rclpy.ok() and not stop:
             executor.spin_once(timeout_sec=SPIN_TIMEOUT)
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
     except CONFIGURATION_ERRORS as error:
         print(f'{prog.split()[-1]}: {error}', file=sys.stderr)

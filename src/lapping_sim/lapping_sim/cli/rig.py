@@ -20,6 +20,7 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 
 from .. import qos
+from ..analysis.contact import CONTACT_NAMES
 from ..analysis.settings import REFRESH_PERIOD
 from ..core.presets import DEFAULT_PRESET, preset_names
 from ..processes import LaunchError, ProcessGroup
@@ -52,7 +53,7 @@ class Monitor:
         self.verdicts.append(v)
         t = v.header.stamp.sec + 1e-9 * v.header.stamp.nanosec
         print(f'  t = {t:6.2f} s  T_a = {v.ultrasonic_amplitude:5.2f} N m  {v.regime_name:<18} '
-              f'period {v.period:<2} contact {_contact(v.contact_type):<12} '
+              f'period {v.period:<2} contact {CONTACT_NAMES.get(v.contact_type, "?"):<12} '
               f'confidence {v.confidence:.2f}', flush=True)
 
     def spin(self, seconds: float = 0.1) -> None:
@@ -80,10 +81,6 @@ class Monitor:
     def close(self) -> None:
         self.node.destroy_node()
         rclpy.shutdown(context=self.context)
-
-
-def _contact(code: int) -> str:
-    return {0: 'none', 1: 'single-sided', 2: 'double-sided'}.get(code, '?')
 
 
 def run(args: argparse.Namespace) -> int:

@@ -32,9 +32,13 @@ class Run:
 
     @property
     def contact(self) -> str:
-        if self.drive_side_impacts and self.back_side_impacts:
-            return 'double-sided'
-        return 'single-sided' if self.drive_side_impacts or self.back_side_impacts else 'none'
+        """Contact type by the analysis's own rule, from the counts taken on every step."""
+        from ..analysis.contact import CONTACT_NAMES, contact_from_counts
+        if self.mesh_cycles <= 0:
+            return 'none'   # nothing integrated (the kernel stopped at once)
+        summary = contact_from_counts(self.drive_side_impacts, self.back_side_impacts,
+                                      self.mesh_cycles, 1.0)
+        return CONTACT_NAMES[summary.contact_type]
 
     def summary(self) -> str:
         per_cycle = (self.drive_side_impacts / self.mesh_cycles, self.back_side_impacts / self.mesh_cycles)
