@@ -11,7 +11,7 @@ from lapping_msgs.srv import Step
 from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import Float64
 
-from lapping_sim import qos
+from lapping_sim.ros import qos
 from ros_run import find_executable, domain_for
 
 DOMAIN_ID = domain_for('analyser')

@@ -22,7 +22,7 @@ from rclpy.qos import ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
-from lapping_sim.qos import CLOCK, COMMAND, DATA, REGIME as LATCHED
+from lapping_sim.ros.qos import CLOCK, COMMAND, DATA, REGIME as LATCHED
 
 TOPICS = {   # short name: (topic, type, qos, waits for a subscriber)
     'force': ('/lapping/force', LappingForce, DATA, True),

@@ -16,7 +16,7 @@ from std_msgs.msg import Float64
 
 from controller_support import DOMAIN_ID, LiveRig, core_ramp
 from ros_run import find_executable
-from lapping_sim import qos
+from lapping_sim.ros import qos
 from lapping_sim.control.offline import report, run_offline
 from lapping_sim.control.search import SearchSettings
 

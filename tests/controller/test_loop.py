@@ -11,7 +11,7 @@ from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_INSUFFICIENT_D
 from lapping_sim.control.loop import (DONE, PROBE, STEP, ChunkForce, ControlLoop, ForceLog,
                                       LockstepGate, RefreshSchedule)
 from lapping_sim.control.search import AmplitudeSearch, SearchSettings
-from lapping_sim.messages import RigStream
+from lapping_sim.ros.messages import RigStream
 
 CHUNK = 0.01
 

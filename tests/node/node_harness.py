@@ -15,7 +15,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 
-from lapping_sim import qos
+from lapping_sim.ros import qos
 from ros_run import find_executable, domain_for
 
 DOMAIN_ID = int(os.environ.get('LAPPING_TEST_DOMAIN_ID', 0)) or domain_for('node')

@@ -9,7 +9,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from lapping_msgs.msg import LappingForce
 from std_msgs.msg import Float64
 
-from lapping_sim import qos
+from lapping_sim.ros import qos
 from node_harness import diagnostics_values
 
 MAX_AMPLITUDE = 30.0

@@ -8,10 +8,10 @@ from lapping_msgs.srv import Step
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
-from lapping_sim import qos
+from lapping_sim.ros import qos
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
-from lapping_sim.sim_params import DEFAULT_SAMPLE_RATE
+from lapping_sim.ros.sim_params import DEFAULT_SAMPLE_RATE
 from node_harness import Simulator, diagnostics_values
 
 CHUNK_PERIOD, RTF = 0.01, 1.0

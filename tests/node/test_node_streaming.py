@@ -9,10 +9,10 @@ from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection
 from rosgraph_msgs.msg import Clock
 
 from node_harness import diagnostics_values
-from lapping_sim import qos
+from lapping_sim.ros import qos
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
-from lapping_sim.sim_params import DEFAULT_SAMPLE_RATE
+from lapping_sim.ros.sim_params import DEFAULT_SAMPLE_RATE
 from ros_run import find_executable
 
 RTF = 2.0

@@ -11,7 +11,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from lapping_sim.cli.analyse import analyse
-from lapping_sim.replay import REGIME_TOPIC, read_messages
+from lapping_sim.ros.replay import REGIME_TOPIC, read_messages
 from ros_run import domain_for
 
 REPO = Path(__file__).resolve().parents[2]

@@ -14,15 +14,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..core.contact import (CONTACT_DOUBLE_SIDED, CONTACT_NAMES, CONTACT_NONE,  # noqa: F401
+                            CONTACT_SINGLE_SIDED, contact_type_of)
 from ._checks import count, positive, series
 from .errors import AnalysisError
-
-# Codes of lapping_msgs/RegimeClassification.
-CONTACT_NONE = 0           # no separation: one flank in contact over the whole window
-CONTACT_SINGLE_SIDED = 1   # separation; impacts (contact) on one flank only
-CONTACT_DOUBLE_SIDED = 2   # separation with impacts on both flanks (rattle)
-CONTACT_NAMES = {CONTACT_NONE: 'none', CONTACT_SINGLE_SIDED: 'single-sided',
-                 CONTACT_DOUBLE_SIDED: 'double-sided'}
 
 
 @dataclass(frozen=True)
@@ -57,16 +52,6 @@ def count_impacts(x: ArrayLike) -> tuple[int, int]:
     drive = int(np.count_nonzero((before <= 1.0) & (after > 1.0)))
     back = int(np.count_nonzero((before >= -1.0) & (after < -1.0)))
     return drive, back
-
-
-def contact_type_of(separated: bool, drive_impacts: int, back_impacts: int,
-                    touched_drive: bool = False, touched_back: bool = False) -> int:
-    """NONE without separation, DOUBLE when both flanks are struck (or touched), else SINGLE."""
-    if not separated:
-        return CONTACT_NONE
-    if (drive_impacts > 0 or touched_drive) and (back_impacts > 0 or touched_back):
-        return CONTACT_DOUBLE_SIDED
-    return CONTACT_SINGLE_SIDED
 
 
 def contact_from_samples(x: ArrayLike, sample_period: float, mesh_period: float) -> ContactSummary:

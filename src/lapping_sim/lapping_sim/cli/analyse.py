@@ -20,8 +20,8 @@ from ..analysis.classify import Verdict
 from ..analysis.settings import REFRESH_PERIOD, AnalysisSettings
 from ..analysis.stream import Analyser
 from ..core.presets import DEFAULT_PRESET, load_preset, preset_names
-from ..messages import RigStream
-from ..replay import RIG_TOPICS, BagError, read_messages
+from ..ros.messages import RigStream
+from ..ros.replay import RIG_TOPICS, BagError, read_messages
 
 # Samples kept per segment for the plots (the analysis itself keeps its own window).
 PLOT_SAMPLES = 200_000

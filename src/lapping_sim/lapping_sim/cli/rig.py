@@ -19,13 +19,13 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 
-from .. import qos
+from ..ros import qos
 from ..analysis.contact import CONTACT_NAMES
 from ..analysis.settings import REFRESH_PERIOD
 from ..core.presets import DEFAULT_PRESET, preset_names
-from ..processes import LaunchError, ProcessGroup
-from ..replay import BagError
-from ..scenario import DEFAULT_SCENARIO, ScenarioError, load_schedule, schedule_of
+from ..ros.processes import LaunchError, ProcessGroup
+from ..ros.replay import BagError
+from ..ros.scenario import DEFAULT_SCENARIO, ScenarioError, load_schedule, schedule_of
 from . import analyse as offline
 
 DATA_TOPICS = ('/lapping/force', '/lapping/deflection', '/lapping/poincare')

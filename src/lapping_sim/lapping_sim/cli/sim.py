@@ -75,7 +75,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     from ..plots import plot_sweep
-    from ..sweep import parse_range, sweep
+    from ..studies.sweep import parse_range, sweep
     try:
         amplitudes = parse_range(args.amplitude)
     except ValueError as error:

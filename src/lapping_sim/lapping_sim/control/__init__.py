@@ -3,7 +3,7 @@
 search.AmplitudeSearch finds the largest T_a with periodic impacts (below the onset
 of chaos) from regime verdicts; loop.RefreshSchedule tells when the analyser owes a
 verdict; offline.run_offline runs the controller's lockstep loop against the core.
-The ROS node is lapping_sim.controller_node.
+The ROS node is lapping_sim.ros.controller_node.
 """
 
 from .search import AmplitudeSearch, Probe, SearchSettings

@@ -18,7 +18,7 @@ from ..analysis.stream import Analyser
 from ..core.params import RigParameters
 from ..core.presets import load_preset
 from ..core.rig import LappingRig
-from ..messages import RigStream
+from ..ros.messages import RigStream
 from .loop import DONE, PROBE, ControlLoop, Settled
 from .search import AmplitudeSearch, SearchSettings
 

@@ -9,6 +9,7 @@ from typing import Callable
 
 import numpy as np
 
+from .contact import CONTACT_NAMES, contact_from_impacts
 from .rig import Chunk, LappingRig
 
 # A long run is cut into chunks of this much simulated time, so that memory
@@ -32,13 +33,8 @@ class Run:
 
     @property
     def contact(self) -> str:
-        """Contact type by the analysis's own rule, from the counts taken on every step."""
-        from ..analysis.contact import CONTACT_NAMES, contact_from_counts
-        if self.mesh_cycles <= 0:
-            return 'none'   # nothing integrated (the kernel stopped at once)
-        summary = contact_from_counts(self.drive_side_impacts, self.back_side_impacts,
-                                      self.mesh_cycles, 1.0)
-        return CONTACT_NAMES[summary.contact_type]
+        """Contact type by the rule the analysis shares, from the counts taken on every step."""
+        return CONTACT_NAMES[contact_from_impacts(self.drive_side_impacts, self.back_side_impacts)]
 
     def summary(self) -> str:
         per_cycle = (self.drive_side_impacts / self.mesh_cycles, self.back_side_impacts / self.mesh_cycles)

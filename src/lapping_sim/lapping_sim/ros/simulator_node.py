@@ -22,8 +22,8 @@ from std_srvs.srv import Trigger
 
 from . import qos as profiles
 from . import sim_params
-from .core.errors import ParameterError
-from .core.rig import LappingRig
+from ..core.errors import ParameterError
+from ..core.rig import LappingRig
 from .node_main import run
 from .pacing import Amplitude, Pace
 from .rig_messages import chunk_messages, diagnostics_message, poincare_message, to_time

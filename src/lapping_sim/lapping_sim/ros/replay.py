@@ -28,7 +28,7 @@ def message_dir() -> Path:
         candidate = Path(prefix) / 'share' / PACKAGE / 'msg'
         if prefix and candidate.is_dir():
             return candidate
-    source = Path(__file__).resolve().parents[2] / PACKAGE / 'msg'
+    source = Path(__file__).resolve().parents[3] / PACKAGE / 'msg'
     if source.is_dir():
         return source
     raise BagError(f'cannot find the {PACKAGE} .msg files (build the workspace or source env.sh)')

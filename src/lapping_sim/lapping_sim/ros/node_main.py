@@ -11,7 +11,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
-from .core.errors import ParameterError, PresetError
+from ..core.errors import ParameterError, PresetError
 
 # A node that cannot start from its parameters says why in one line and exits 2.
 CONFIGURATION_ERRORS = (ParameterError, PresetError, InvalidParameterValueException,

@@ -18,9 +18,9 @@ from rclpy.node import Node
 from std_msgs.msg import Header
 
 from . import qos as profiles
-from .analysis.settings import REFRESH_PERIOD, AnalysisSettings
-from .analysis.stream import Analyser
-from .core.presets import DEFAULT_PRESET, load_preset
+from ..analysis.settings import REFRESH_PERIOD, AnalysisSettings
+from ..analysis.stream import Analyser
+from ..core.presets import DEFAULT_PRESET, load_preset
 from .messages import RigStream, verdict_values
 from .node_main import run
 from .rig_messages import to_time

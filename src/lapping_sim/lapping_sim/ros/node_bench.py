@@ -1,4 +1,4 @@
-"""Benchmark of the simulator node over real DDS: `python -m lapping_sim.node_bench`.
+"""Benchmark of the simulator node over real DDS: `python -m lapping_sim.ros.node_bench`.
 
 Starts the installed `simulator` executable (found like `ros2 run` finds it) in a
 subprocess on a private ROS domain and measures, in one run, with a probe node that
@@ -149,7 +149,7 @@ def achieved_factor(probe, factor, window):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog='python -m lapping_sim.node_bench',
+    parser = argparse.ArgumentParser(prog='python -m lapping_sim.ros.node_bench',
                                      description=__doc__.split('\n\n')[0])
     parser.add_argument('--factors', default=','.join(map(str, FACTORS)),
                         help='real-time factors to try, in increasing order')

@@ -28,10 +28,10 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 
-from .bag import BagError, BagWriter, BagWriteError
-from .bag.qos import offered, request_policies
-from .bag.schema import split_type
-from .bag.stats import Reception
+from ..bag import BagError, BagWriter, BagWriteError
+from ..bag.qos import offered, request_policies
+from ..bag.schema import split_type
+from ..bag.stats import Reception
 
 DEFAULT_TOPICS = ['/lapping/force', '/lapping/deflection', '/lapping/poincare', '/lapping/regime',
                   '/lapping/ultrasonic_amplitude', '/clock', '/diagnostics']

@@ -22,9 +22,9 @@ from rclpy.parameter_client import AsyncParameterClient
 from std_msgs.msg import Float64
 
 from . import qos as profiles
-from .control.loop import DONE, PROBE, STEP, ControlLoop
-from .control.parameters import NODE_PARAMETERS, SEARCH_PARAMETERS, help_text
-from .control.search import AmplitudeSearch, SearchSettings
+from ..control.loop import DONE, PROBE, STEP, ControlLoop
+from ..control.parameters import NODE_PARAMETERS, SEARCH_PARAMETERS, help_text
+from ..control.search import AmplitudeSearch, SearchSettings
 from .messages import stamp_seconds
 from .node_main import run
 

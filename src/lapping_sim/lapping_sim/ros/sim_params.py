@@ -24,11 +24,11 @@ from typing import Any
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.parameter import Parameter
 
-from .core.errors import ParameterError
-from .core.params import (DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters, derive, parameter_info,
+from ..core.errors import ParameterError
+from ..core.params import (DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters, derive, parameter_info,
                           parameter_names)
-from .core.presets import DEFAULT_PRESET, load_preset, preset_names
-from .core.rig import step_grid
+from ..core.presets import DEFAULT_PRESET, load_preset, preset_names
+from ..core.rig import step_grid
 
 # The node's ROS interface (names relative to the node namespace unless absolute).
 TOPICS = (

@@ -17,10 +17,10 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .analysis.settings import AnalysisSettings
-from .analysis.stream import Analyser, chunks_from_rig
-from .core.params import DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters
-from .core.rig import LappingRig
+from ..analysis.settings import AnalysisSettings
+from ..analysis.stream import Analyser, chunks_from_rig
+from ..core.params import DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters
+from ..core.rig import LappingRig
 
 CHUNK_SECONDS = 0.01
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import yaml
 
-SCENARIO_DIR = Path(__file__).resolve().parent / 'scenarios'
+SCENARIO_DIR = Path(__file__).resolve().parent.parent / 'scenarios'
 DEFAULT_SCENARIO = SCENARIO_DIR / 'paper-scenario.yaml'
 
 
