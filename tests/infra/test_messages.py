@@ -129,9 +129,6 @@ def test_lapping_sim_executable_found_like_ros2_run():
 
 
 def test_lapping_sim_executable_starts():
-    from importlib.util import find_spec
-    if find_spec('lapping_sim.cli.sim') is None:
-        pytest.skip('lapping_sim/cli/sim.py is not written yet')
     exe = find_executable('lapping_sim', 'lapping-sim')
     result = subprocess.run([exe, '--help'], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
