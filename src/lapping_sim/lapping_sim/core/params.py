@@ -185,13 +185,29 @@ class Derived:
         return self.natural_angular_frequency / (2 * math.pi)
 
 
+# A rig that can run: x = delta/b stays within this many backlashes under the static load,
+# the TE and the ultrasonic force (beyond, round-off in x exceeds 1e-8 of the gap), and the
+# step grid needs at most this many RK4 steps per simulated second (0.2 s of wall time per
+# simulated ms at the kernel's speed).
+MAX_SCALE = 1e8
+MAX_STEP_RATE = 1e10   # steps per simulated second
+
+
 def derive(p: RigParameters) -> Derived:
+    """The paper's derived quantities; ParameterError if the rig is degenerate (see check_runnable)."""
     m_eq = p.j1 * p.j2 / (p.j1 * p.r2 ** 2 + p.j2 * p.r1 ** 2)
-    w_n = math.sqrt(p.mesh_stiffness / m_eq)
     force_scale = p.backlash * p.mesh_stiffness
+    if not (math.isfinite(m_eq) and m_eq > 0):
+        raise ParameterError('j1', p.j1, f'with j2 = {p.j2!r} kg m^2, r1 and r2 the equivalent '
+                                         f'mass m_eq = {m_eq!r} kg is not a positive finite number')
+    if not (math.isfinite(force_scale) and force_scale > 0):
+        raise ParameterError('backlash', p.backlash, f'with mesh_stiffness = {p.mesh_stiffness!r} '
+                                                     f'N/m the force scale b k_m = {force_scale!r} N '
+                                                     'is not a positive finite number')
+    w_n = math.sqrt(p.mesh_stiffness / m_eq)
     share_1 = p.j2 * p.r1 ** 2 / (p.j1 * p.r2 ** 2 + p.j2 * p.r1 ** 2)
     ratio = commensurate_ratio(p.ultrasonic_frequency, p.mesh_frequency)
-    return Derived(
+    return check_runnable(p, Derived(
         equivalent_mass=m_eq,
         natural_angular_frequency=w_n,
         mesh_damping=2 * p.damping_ratio * math.sqrt(m_eq * p.mesh_stiffness),
@@ -206,4 +222,24 @@ def derive(p: RigParameters) -> Derived:
         ultrasonic_per_strobe=ratio.numerator,
         mesh_per_strobe=ratio.denominator,
         strobe_period=ratio.denominator / p.mesh_frequency,
-    )
+    ))
+
+
+def check_runnable(p: RigParameters, d: Derived) -> Derived:
+    """d if the equation is well scaled and its step grid affordable, else ParameterError
+    naming the parameter to change and the quantity that is out of bounds."""
+    if not all(math.isfinite(getattr(d, f.name)) for f in fields(d)):
+        bad = [f.name for f in fields(d) if not math.isfinite(getattr(d, f.name))]
+        raise ParameterError('backlash', p.backlash, f'derived {", ".join(bad)} not finite')
+    scale = max(abs(1 + d.mean_force), d.te_ratio,
+                d.ultrasonic_force_per_torque * p.ultrasonic_amplitude)
+    if scale > MAX_SCALE:
+        raise ParameterError('backlash', p.backlash, f'too small for the loads: x = delta/b would '
+                                                     f'reach {scale:.3g} backlashes (at most '
+                                                     f'{MAX_SCALE:g}): the equation is not well scaled')
+    rate = p.steps_per_period * max(d.natural_frequency, p.ultrasonic_frequency, p.mesh_frequency)
+    if rate > MAX_STEP_RATE:
+        raise ParameterError('steps_per_period', p.steps_per_period, f'with f_n = '
+                             f'{d.natural_frequency:.4g} Hz the step grid needs {rate:.3g} steps '
+                             f'per simulated second (at most {MAX_STEP_RATE:g})')
+    return d

@@ -37,8 +37,11 @@ class Run:
         return CONTACT_NAMES[contact_from_impacts(self.drive_side_impacts, self.back_side_impacts)]
 
     def summary(self) -> str:
-        per_cycle = (self.drive_side_impacts / self.mesh_cycles, self.back_side_impacts / self.mesh_cycles)
-        return (f'T_a={self.amplitude:g} N m: contact {self.contact}, impacts per mesh cycle '
+        cycles = self.mesh_cycles if self.mesh_cycles > 0 else math.nan
+        per_cycle = (self.drive_side_impacts / cycles, self.back_side_impacts / cycles)
+        stopped = (f'integration stopped after {self.mesh_cycles:g} mesh cycles: non-finite state '
+                   f'(status {self.status}); ' if self.status else '')
+        return (f'T_a={self.amplitude:g} N m: {stopped}contact {self.contact}, impacts per mesh cycle '
                 f'drive {per_cycle[0]:.2f} back {per_cycle[1]:.2f}, Lyapunov '
                 f'{self.lyapunov_exponent:+.4g} 1/s, peak force {self.peak_force:.4g} N, '
                 f'RMS force {self.rms_force:.4g} N')
