@@ -68,7 +68,7 @@ def test_amplitude_moves_the_regime_as_the_physics_says(rig, ros):
 
 def test_bad_commands_are_rejected_or_clamped_and_counted(rig, ros):
     sim, _, forces, diagnostics = rig
-    before = latest_diagnostics(ros, diagnostics, lambda v: 'rejected' in v)
+    before = latest_diagnostics(ros, diagnostics, lambda v: 'commands_rejected' in v)
     for value in (math.nan, math.inf, -math.inf, -1.0):
         send(rig, ros, value)
         ros.spin_for(0.05)
@@ -77,10 +77,11 @@ def test_bad_commands_are_rejected_or_clamped_and_counted(rig, ros):
     assert clamped[0].ultrasonic_amplitude == MAX_AMPLITUDE
     after = latest_diagnostics(
         ros, diagnostics,
-        lambda v: int(v['rejected']) >= int(before['rejected']) + 4
-        and int(v['clamped']) >= int(before['clamped']) + 1)
+        lambda v: int(v['commands_rejected']) >= int(before['commands_rejected']) + 4
+        and int(v['commands_clamped']) >= int(before['commands_clamped']) + 1)
     assert after['integration'] == 'ok'
-    assert 'rejected amplitude command nan' in sim.output()
+    # one summary line per diagnostics period, not one per bad command
+    assert ros.spin_until(lambda: 'rejected (not finite and >= 0)' in sim.output(), 5.0)
     assert 'clamped to max_amplitude' in sim.output()
     send(rig, ros, 0.0)
     chunks_at(ros, forces, 0.0, 1, skip=0)
@@ -88,7 +89,7 @@ def test_bad_commands_are_rejected_or_clamped_and_counted(rig, ros):
 
 def test_a_burst_of_ten_thousand_commands_leaves_the_node_publishing(rig, ros):
     sim, command, forces, diagnostics = rig
-    before = latest_diagnostics(ros, diagnostics, lambda v: 'commands' in v)
+    before = latest_diagnostics(ros, diagnostics, lambda v: 'commands_taken' in v)
     values = (5.0, math.nan, -1.0, 1e9, 12.0)
     start = time.monotonic()
     for i in range(10_000):
@@ -103,9 +104,9 @@ def test_a_burst_of_ten_thousand_commands_leaves_the_node_publishing(rig, ros):
     sequences = [m.sequence for m in later]
     assert sequences == list(range(sequences[0], sequences[0] + 5))
     after = latest_diagnostics(ros, diagnostics,
-                               lambda v: int(v['commands']) > int(before['commands']) + 100)
-    assert int(after['rejected']) > int(before['rejected'])
-    assert int(after['clamped']) > int(before['clamped'])
+                               lambda v: int(v['commands_taken']) > int(before['commands_taken']) + 100)
+    assert int(after['commands_rejected']) > int(before['commands_rejected'])
+    assert int(after['commands_clamped']) > int(before['commands_clamped'])
     assert sim.alive()
 
 

@@ -145,7 +145,7 @@ def test_a_valid_physical_change_rebuilds_the_rig_at_the_current_state(rig, ros)
 def test_a_factor_it_cannot_sustain_is_reported_not_hidden(rig, ros):
     sim, forces, _ = rig
     diagnostics = ros.collect(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
-    assert ros.set_parameters(sim.node_name, real_time_factor=300.0)[0].successful
+    assert ros.set_parameters(sim.node_name, real_time_factor=150.0)[0].successful
     try:
         def warned():
             return any(diagnostics_values(m)[0].level == DiagnosticStatus.WARN

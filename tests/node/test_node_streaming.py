@@ -102,10 +102,13 @@ def test_simulated_time_advances_at_the_requested_factor(stream):
 
 def test_diagnostics_report_health(stream):
     status, values = diagnostics_values(stream['diagnostics'][-1][1])
-    assert status is not None
+    assert status is not None and status.name == 'simulator: rig'
+    assert status.hardware_id == 'lapping_rig'
     assert status.level in (DiagnosticStatus.OK, DiagnosticStatus.WARN)
-    for key in ('real_time_factor_window', 'real_time_factor_total', 'overruns', 'rejected',
-                'clamped', 'sequence', 'ultrasonic_amplitude', 'integration'):
+    for key in ('real_time_factor_window', 'real_time_factor_total', 'overruns',
+                'commands_taken', 'commands_superseded', 'commands_rejected', 'commands_clamped',
+                'refused_parameters', 'start', 'step_chunks_owed', 'sequence',
+                'ultrasonic_amplitude', 'integration'):
         assert key in values
     assert values['integration'] == 'ok'
     assert float(values['real_time_factor_requested']) == RTF

@@ -1,42 +1,72 @@
 """`ros2 launch lapping_sim rig.launch.py`: the rig on a full ROS 2 install.
 
-Starts simulator, analyser, recorder and scenario player, as launch_scripts/rig
-does without ros2launch. Arguments: preset, schedule, step_duration,
-real_time_factor, output (bag directory), controller (true: the example
-controller in lockstep instead of the schedule). The offline table and plots
-come from `ros2 run lapping_sim lapping-analyse <output>` afterwards.
+Starts simulator, analyser, recorder and scenario player (or, with controller:=true, the
+example controller with the simulator in lockstep) as launch_scripts/rig does, with the
+same start-up mechanism, which lives in the simulator: it integrates only once its data
+topics each have wait_for_subscribers (2: analyser and recorder) subscriptions that have
+acknowledged the first chunk, so the bag begins at sequence 1 and the first verdict
+covers the first step. The launch ends when the scenario player (or the controller)
+exits; a node exiting with an error ends it too, and the launch then exits non-zero. The
+offline table and plots come from `ros2 run lapping_sim lapping-analyse <output>` after.
 """
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, RegisterEventHandler, Shutdown
 from launch.conditions import IfCondition, UnlessCondition
+from launch.event_handlers import OnProcessExit
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
+
+CONSUMERS = 2   # analyser and recorder on every data topic before the rig integrates
+
+
+def fail_on_error(event, context):
+    """launch sets a non-zero return code only when an event handler raises."""
+    if event.returncode:
+        raise RuntimeError(f'{event.action.name} exited with status {event.returncode}')
 
 
 def generate_launch_description():
     config = os.path.join(get_package_share_directory('lapping_sim'), 'config')
     arg = LaunchConfiguration
-    controller = IfCondition(arg('controller'))
+    player = Node(package='lapping_sim', executable='scenario_player', output='screen',
+                  condition=UnlessCondition(arg('controller')),
+                  parameters=[{'schedule': arg('schedule'), 'step_duration': arg('step_duration')}])
+    controller = Node(package='lapping_sim', executable='controller', output='screen',
+                      condition=IfCondition(arg('controller')))
     return LaunchDescription([
-        DeclareLaunchArgument('preset', default_value='paper-regimes'),
-        DeclareLaunchArgument('schedule', default_value=os.path.join(config, 'paper-scenario.yaml')),
-        DeclareLaunchArgument('step_duration', default_value='0.0'),
-        DeclareLaunchArgument('real_time_factor', default_value='1.0'),
-        DeclareLaunchArgument('output', default_value=''),
-        DeclareLaunchArgument('controller', default_value='false'),
+        DeclareLaunchArgument('preset', default_value='paper-regimes',
+                              description='rig preset: paper-regimes or paper-table'),
+        DeclareLaunchArgument('schedule', default_value=os.path.join(config, 'paper-scenario.yaml'),
+                              description='amplitude schedule YAML: steps of {amplitude: N m, '
+                                          'duration: s}'),
+        DeclareLaunchArgument('step_duration', default_value='0.0',
+                              description="simulated seconds per step, overriding the "
+                                          "schedule's (0: keep them)"),
+        DeclareLaunchArgument('real_time_factor', default_value='1.0',
+                              description='simulated seconds per wall second'),
+        DeclareLaunchArgument('output', default_value='',
+                              description='bag directory, must not exist (empty: '
+                                          'rosbag2_<date>-<time>)'),
+        DeclareLaunchArgument('controller', default_value='false',
+                              description='true: the example controller searches the operating '
+                                          'point (simulator in lockstep) instead of the schedule'),
         Node(package='lapping_sim', executable='recorder', output='screen',
              parameters=[{'output': arg('output')}]),
         Node(package='lapping_sim', executable='analyser', output='screen',
              parameters=[{'preset': arg('preset')}]),
         Node(package='lapping_sim', executable='simulator', output='screen',
              parameters=[{'preset': arg('preset'), 'lockstep': arg('controller'),
-                          'real_time_factor': arg('real_time_factor')}]),
-        Node(package='lapping_sim', executable='scenario_player', output='screen',
-             condition=UnlessCondition(arg('controller')),
-             parameters=[{'schedule': arg('schedule'), 'step_duration': arg('step_duration')}]),
-        Node(package='lapping_sim', executable='controller', output='screen', condition=controller),
+                          'real_time_factor': arg('real_time_factor'),
+                          'wait_for_subscribers': CONSUMERS}]),
+        player,
+        controller,
+        RegisterEventHandler(OnProcessExit(target_action=player, on_exit=[
+            Shutdown(reason='the scenario player is done')])),
+        RegisterEventHandler(OnProcessExit(target_action=controller, on_exit=[
+            Shutdown(reason='the controller is done')])),
+        RegisterEventHandler(OnProcessExit(on_exit=fail_on_error)),
     ])

@@ -16,8 +16,6 @@ from pathlib import Path
 import rclpy
 from lapping_msgs.msg import RegimeClassification
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
-from rclpy.parameter_client import AsyncParameterClient
 
 from ..ros import qos
 from ..analysis.contact import CONTACT_NAMES
@@ -28,16 +26,13 @@ from ..ros.replay import BagError
 from ..ros.scenario import DEFAULT_SCENARIO, ScenarioError, load_schedule, schedule_of
 from . import analyse as offline
 
-DATA_TOPICS = ('/lapping/force', '/lapping/deflection', '/lapping/poincare')
-START_TIMEOUT = 90.0   # s: node start-up (imports, compiled kernel from cache) and discovery
-# s between the graph showing every subscription and releasing the rig: a lost discovery
-# message is repaired only at Fast DDS's next heartbeat (3 s), and until then the
-# publisher may not yet deliver to a subscriber the graph already lists
-MATCH_GRACE = 3.5
+# Data topics each need this many subscriptions (analyser, recorder) before the simulator
+# integrates: its own start gate (simulator parameter wait_for_subscribers), as under ros2 launch.
+CONSUMERS = 2
 
 
 class Monitor:
-    """The script's own node: prints verdicts, waits for the graph, starts the simulator."""
+    """The script's own node: prints the verdicts as they come."""
 
     def __init__(self) -> None:
         self.context = rclpy.Context()
@@ -61,23 +56,6 @@ class Monitor:
         while time.monotonic() < end:
             self.executor.spin_once(timeout_sec=0.02)
 
-    def wait_for(self, predicate, timeout: float, what: str, processes: ProcessGroup) -> None:
-        end = time.monotonic() + timeout
-        while not predicate():
-            if processes.failed() or time.monotonic() > end:
-                raise LaunchError(f'{what} did not happen; failed: {processes.failed() or "none"} '
-                                  f'(logs in {processes.log_dir})')
-            self.spin(0.1)
-
-    def set_parameter(self, node_name: str, name: str, value) -> None:
-        client = AsyncParameterClient(self.node, node_name)
-        if not client.wait_for_services(timeout_sec=30.0):
-            raise LaunchError(f'no parameter service on {node_name}')
-        future = client.set_parameters([Parameter(name, value=value)])
-        self.executor.spin_until_future_complete(future, timeout_sec=30.0)
-        if not future.done() or not future.result().results[0].successful:
-            raise LaunchError(f'could not set {node_name} {name} = {value!r}')
-
     def close(self) -> None:
         self.node.destroy_node()
         rclpy.shutdown(context=self.context)
@@ -95,18 +73,24 @@ def run(args: argparse.Namespace) -> int:
     monitor = Monitor()
     started = time.monotonic()
     try:
-        processes.start('simulator', 'simulator', '-p', f'preset:={args.preset}', '-p', 'lockstep:=true',
-                        '-p', f'real_time_factor:={float(args.real_time_factor)}')
+        first = schedule.steps[0].amplitude if not args.controller else 0.0
+        processes.start('simulator', 'simulator', '-p', f'preset:={args.preset}',
+                        '-p', f'lockstep:={str(bool(args.controller)).lower()}',
+                        '-p', f'real_time_factor:={float(args.real_time_factor)}',
+                        '-p', f'ultrasonic_amplitude:={float(first)}',
+                        '-p', f'wait_for_subscribers:={CONSUMERS}')
         processes.start('analyser', 'analyser', '-p', f'preset:={args.preset}')
         processes.start('recorder', 'recorder', '-p', f'output:={bag}')
-        # The rig holds still (lockstep) until the recorder and analyser listen to every data topic.
-        monitor.wait_for(lambda: all(monitor.node.count_subscribers(t) >= 2 for t in DATA_TOPICS),
-                         START_TIMEOUT, 'recorder and analyser subscribing', processes)
-        monitor.spin(MATCH_GRACE)
+
+        def watch() -> None:   # any node exiting with an error ends the run
+            monitor.spin()
+            if processes.failed():
+                raise LaunchError(f'{", ".join(processes.failed())} exited with an error '
+                                  f'(logs in {processes.log_dir})')
         if args.controller:
             print(f'{args.preset}: controller in the loop (lockstep)', flush=True)
             processes.start('controller', 'controller')
-            finished = processes.wait('controller', args.timeout, monitor.spin)
+            finished = processes.wait('controller', args.timeout, watch)
             settled = [line for line in processes.log('controller').splitlines()
                        if 'settled amplitude=' in line]
             print(settled[-1] if settled else 'controller did not settle', flush=True)
@@ -117,11 +101,8 @@ def run(args: argparse.Namespace) -> int:
             schedule_file = output / 'schedule.yaml'
             schedule_file.write_text(json.dumps({'steps': [vars(s) for s in schedule.steps]}))
             processes.start('scenario_player', 'scenario_player', '-p', f'schedule:={schedule_file}')
-            monitor.wait_for(lambda: monitor.node.count_publishers('/lapping/ultrasonic_amplitude') >= 1,
-                             START_TIMEOUT, 'scenario player starting', processes)
-            monitor.set_parameter('/simulator', 'lockstep', False)
             finished = processes.wait('scenario_player', schedule.duration / args.real_time_factor
-                                      + args.timeout, monitor.spin)
+                                      + args.timeout, watch)
         monitor.spin(0.5)   # the last chunks reach the recorder and the analyser
     finally:
         codes = processes.stop_all()

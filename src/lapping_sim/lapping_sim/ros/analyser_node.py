@@ -10,7 +10,6 @@ real-time factor and in replay. Each change of regime is logged.
 
 import sys
 import time
-from dataclasses import fields
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection, RegimeClassification
@@ -18,32 +17,26 @@ from rclpy.node import Node
 from std_msgs.msg import Header
 
 from . import qos as profiles
-from ..analysis.settings import REFRESH_PERIOD, AnalysisSettings
 from ..analysis.stream import Analyser
-from ..core.presets import DEFAULT_PRESET, load_preset
 from .messages import RigStream, verdict_values
 from .node_main import run
+from .node_parameters import analyser_specs, analysis_settings, check_analysis
+from .parameters import NodeParameters, help_lines
 from .rig_messages import to_time
 
 
-HELP = """
-Parameters: preset, mesh_frequency (Hz), backlash (m), refresh_period (s of simulated
-time) and every field of lapping_sim.analysis.settings.AnalysisSettings.
-Subscribes lapping/force, lapping/deflection, lapping/poincare; publishes
-lapping/regime (latched) and /diagnostics."""
+HELP = '\n'.join(['', 'Subscribes lapping/force, lapping/deflection, lapping/poincare; publishes',
+                  'lapping/regime (latched) and /diagnostics.', '', 'Parameters (name, default, '
+                  'description):', *help_lines(analyser_specs({}))])
 
 
 class AnalyserNode(Node):
     def __init__(self, qos=profiles):
         super().__init__('analyser')
-        rig = load_preset(self.declare_parameter('preset', DEFAULT_PRESET).value)
-        mesh_frequency = self.declare_parameter('mesh_frequency', rig.mesh_frequency).value
-        overrides = {'backlash': self.declare_parameter('backlash', rig.backlash).value}
-        for f in fields(AnalysisSettings):
-            if f.name != 'backlash':
-                overrides[f.name] = self.declare_parameter(f.name, f.default).value
-        self.stream = RigStream(Analyser(1.0 / mesh_frequency, AnalysisSettings().replace(**overrides)),
-                                self.declare_parameter('refresh_period', REFRESH_PERIOD).value)
+        self.p = p = NodeParameters(self, analyser_specs(self._parameter_overrides),
+                                    check_analysis)
+        self.stream = RigStream(Analyser(1.0 / p['mesh_frequency'], analysis_settings(p.values)),
+                                p['refresh_period'])
         self.last_regime = None
         self.regime_pub = self.create_publisher(RegimeClassification, 'lapping/regime', qos.REGIME)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)

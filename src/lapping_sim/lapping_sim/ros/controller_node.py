@@ -14,7 +14,6 @@ import time
 
 from lapping_msgs.msg import LappingForce, RegimeClassification
 from lapping_msgs.srv import Step
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -23,10 +22,18 @@ from std_msgs.msg import Float64
 
 from . import qos as profiles
 from ..control.loop import DONE, PROBE, STEP, ControlLoop
-from ..control.parameters import NODE_PARAMETERS, SEARCH_PARAMETERS, help_text
+from ..control.parameters import NODE_PARAMETERS, SEARCH_PARAMETERS
 from ..control.search import AmplitudeSearch, SearchSettings
 from .messages import stamp_seconds
 from .node_main import run
+from .parameters import NodeParameters, Spec, help_lines
+
+SPECS = tuple(Spec(**entry) for entry in NODE_PARAMETERS + SEARCH_PARAMETERS)
+
+
+def check_search(values, changed):
+    """The search's own cross-checks (start_amplitude <= max_amplitude)."""
+    SearchSettings.from_parameters({s['name']: values[s['name']] for s in SEARCH_PARAMETERS})
 
 
 def guarded(callback):
@@ -43,11 +50,9 @@ def guarded(callback):
 class ControllerNode(Node):
     def __init__(self, qos=profiles):
         super().__init__('controller')
-        declare = lambda name, default, text: self.declare_parameter(  # noqa: E731
-            name, default, ParameterDescriptor(description=text, dynamic_typing=True)).value
-        self.p = p = {n: declare(n, d, t) for n, d, t in NODE_PARAMETERS}
+        self.p = p = NodeParameters(self, SPECS, check_search)
         search = AmplitudeSearch(SearchSettings.from_parameters(
-            {n: declare(n, d, t) for n, d, t in SEARCH_PARAMETERS}))
+            {s['name']: p[s['name']] for s in SEARCH_PARAMETERS}))
         self.loop = ControlLoop(search, float(p['refresh_period']), bool(p['lockstep']),
                                 self.get_logger().info)
         self.command = self.create_publisher(Float64, 'lapping/ultrasonic_amplitude', qos.COMMAND)
@@ -129,7 +134,8 @@ class ControllerNode(Node):
 
 
 def main(args=None):
-    return run(ControllerNode, 'ros2 run lapping_sim controller', __doc__ + help_text(), args)
+    return run(ControllerNode, 'ros2 run lapping_sim controller', __doc__ + '\n\nParameters (name, default, '
+               'description):\n' + '\n'.join(help_lines(SPECS)), args)
 
 
 if __name__ == '__main__':

@@ -11,11 +11,13 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
+from ..analysis.errors import AnalysisError
 from ..core.errors import ParameterError, PresetError
+from .scenario import ScenarioError
 
 # A node that cannot start from its parameters says why in one line and exits 2.
-CONFIGURATION_ERRORS = (ParameterError, PresetError, InvalidParameterValueException,
-                        InvalidParameterTypeException)
+CONFIGURATION_ERRORS = (ParameterError, PresetError, ScenarioError, AnalysisError,
+                        InvalidParameterValueException, InvalidParameterTypeException)
 # Longest wait of the executor, s: how soon a signal is acted upon.
 SPIN_TIMEOUT = 0.1
 

@@ -6,31 +6,44 @@ Plain Python (no rclpy): the node passes its logger and the steady clock's readi
 import math
 import time
 
+from ..core.rig import LappingRig
+
 MAX_CATCH_UP = 10  # chunk periods one chunk may integrate after the timer missed some
 
 
 class Amplitude:
-    """T_a for the next chunk: commands checked, clamped and counted; dead-man ramp to 0."""
+    """T_a for the next chunk: commands checked, clamped and counted; dead-man ramp to 0.
+
+    A command costs a comparison and a count: bad ones are summarised by report(), once per
+    diagnostics period, not logged one by one (a log call per message is what a flood of
+    them must not cost)."""
 
     def __init__(self, logger, value):
-        self.logger, self.counts = logger, dict(commands=0, rejected=0, clamped=0)
+        self.logger, self.counts = logger, dict(commands_rejected=0, commands_clamped=0)
+        self.last_bad, self.reported = None, dict(self.counts)
         self.set(value)
 
     def set(self, value):
         self.value, self.ramp_from, self.last = value, None, time.monotonic()
 
     def command(self, value, limit):
-        self.counts['commands'] += 1
         if not (math.isfinite(value) and value >= 0.0):
-            self.counts['rejected'] += 1
-            self.logger.warning(f'rejected amplitude command {value!r} N m: must be finite '
-                                'and >= 0', throttle_duration_sec=1.0)
+            self.counts['commands_rejected'] += 1
+            self.last_bad = value
             return
         if value > limit:
-            self.counts['clamped'] += 1
-            self.logger.warning(f'amplitude command {value!r} N m clamped to max_amplitude '
-                                f'= {limit:g}', throttle_duration_sec=1.0)
+            self.counts['commands_clamped'] += 1
+            self.last_bad = value
         self.set(min(value, limit))
+
+    def report(self, limit):
+        """One warning for the bad commands since the last report, if any."""
+        new = {k: v - self.reported[k] for k, v in self.counts.items()}
+        if any(new.values()):
+            self.logger.warning(f'amplitude commands: {new["commands_rejected"]} rejected (not '
+                                f'finite and >= 0), {new["commands_clamped"]} clamped to '
+                                f'max_amplitude = {limit:g} N m; last bad value {self.last_bad!r}')
+            self.reported = dict(self.counts)
 
     def watchdog(self, now, elapsed, timeout, ramp_time):
         """With no valid command for timeout s (steady clock), ramp to 0 over ramp_time s."""
@@ -80,3 +93,14 @@ class Pace:
         self.window = (self.sim, self.wall)
         return (wall, sim / wall if wall > 0 else math.nan,
                 self.sim / self.wall if self.wall > 0 else math.nan)
+
+
+def fails_again(params, amplitude, seconds, max_steps):
+    """'' if a fresh rig at amplitude runs for seconds (at most max_steps steps) with a finite
+    state, else why not: what reset after a failure checks before it succeeds."""
+    trial = LappingRig(params)
+    trial.amplitude = amplitude
+    n = min(trial.steps_for(seconds) + 1, max_steps)
+    status = trial.advance(n, decimation=n).status
+    return (f'reset refused: with these parameters the rig fails again by t = {trial.time:.9g} s '
+            f'(status {status}); change a parameter first') if status else ''

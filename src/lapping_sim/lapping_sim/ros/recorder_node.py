@@ -21,7 +21,6 @@ import time
 from datetime import datetime
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import ParameterDescriptor
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -32,9 +31,9 @@ from ..bag import BagError, BagWriter, BagWriteError
 from ..bag.qos import offered, request_policies
 from ..bag.schema import split_type
 from ..bag.stats import Reception
+from .node_parameters import RECORDER
+from .parameters import NodeParameters
 
-DEFAULT_TOPICS = ['/lapping/force', '/lapping/deflection', '/lapping/poincare', '/lapping/regime',
-                  '/lapping/ultrasonic_amplitude', '/clock', '/diagnostics']
 DEPTH = 1000            # subscription history: a burst the callbacks fall behind on is kept
 DISCOVERY_PERIOD = 0.5  # s between looks for publishers of the topics not yet subscribed
 
@@ -42,12 +41,7 @@ DISCOVERY_PERIOD = 0.5  # s between looks for publishers of the topics not yet s
 class Recorder(Node):
     def __init__(self):
         super().__init__('recorder')
-        anytype = ParameterDescriptor(dynamic_typing=True)
-        p = {name: self.declare_parameter(name, default, anytype).value for name, default in (
-            ('topics', DEFAULT_TOPICS), ('output', ''), ('max_bag_size', 0),
-            ('max_bag_duration', 0.0), ('compression', 'zstd'), ('flush_period', 1.0))}
-        if not float(p['flush_period']) > 0:
-            raise ValueError(f'flush_period {p["flush_period"]}: must be > 0 s')
+        self.p = p = NodeParameters(self, RECORDER)
         output = str(p['output']) or datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
         self.bag = BagWriter(output, max_bag_size=int(p['max_bag_size']),
                              max_bag_duration=float(p['max_bag_duration']),

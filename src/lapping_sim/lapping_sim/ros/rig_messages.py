@@ -45,16 +45,22 @@ def poincare_message(c, sequence, rig, frame_id):
         deflection_rate=doubles(c.strobe_x_dot * rate))
 
 
+HARDWARE_ID = 'lapping_rig'   # the one hardware_id of every node of the rig
+
+
 def diagnostics_message(node):
-    """The node's /diagnostics message: health, pace, commands, counts."""
-    rtf, lockstep = node.settings['real_time_factor'], node.settings['lockstep']
+    """The simulator's /diagnostics message, named '<node>: rig' as diagnostic_updater names
+    a task: health, pace, start-up, commands, counts (keys in README.md)."""
+    p = node.p
+    rtf, lockstep = p['real_time_factor'], p['lockstep']
     wall, achieved, total = node.pace.rates()
     level, message = DiagnosticStatus.OK, 'lockstep' if lockstep else (
         'paused' if node.paused else 'running')
-    if node.failed:
-        level, message = DiagnosticStatus.ERROR, 'integration stopped: non-finite state'
-    elif message == 'running' and wall > 0.5 * node.settings['diagnostics_period'] \
-            and achieved < 0.9 * rtf:
+    if node.failure:
+        level, message = DiagnosticStatus.ERROR, node.failure
+    elif not node.gate.open:
+        level, message = DiagnosticStatus.OK, node.gate.state
+    elif message == 'running' and wall > 0.5 * p['diagnostics_period'] and achieved < 0.9 * rtf:
         level, message = DiagnosticStatus.WARN, f'cannot keep up: {achieved:.3g}x of {rtf:g}x'
         node.get_logger().warning(message, throttle_duration_sec=10.0)
     elif node.amplitude.ramp_from is not None:
@@ -63,9 +69,12 @@ def diagnostics_message(node):
                   real_time_factor_window=achieved, real_time_factor_total=total,
                   sequence=node.sequence, ultrasonic_amplitude=node.rig.amplitude,
                   commanded_amplitude=node.amplitude.value, overruns=node.pace.overruns,
-                  refused_parameters=node.refused, paused=node.paused, lockstep=lockstep,
-                  integration='failed' if node.failed else 'ok', **node.amplitude.counts)
+                  refused_parameters=p.refused, paused=node.paused, lockstep=lockstep,
+                  start=node.gate.state, step_chunks_owed=node.rig_services.owed,
+                  integration='failed' if node.failure else 'ok',
+                  commands_taken=node.inbox.taken, commands_superseded=node.inbox.superseded,
+                  **node.amplitude.counts)
     status = DiagnosticStatus(level=level, name=f'{node.get_name()}: rig', message=message,
-                              hardware_id='lapping_sim',
+                              hardware_id=HARDWARE_ID,
                               values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
     return DiagnosticArray(header=Header(stamp=node.get_clock().now().to_msg()), status=[status])

@@ -1,10 +1,11 @@
 """The scenario player (`ros2 run lapping_sim scenario_player`): an amplitude schedule on the rig.
 
-It publishes each step's T_a on lapping/ultrasonic_amplitude when the rig's
-simulated time (/clock: the player always runs with use_sim_time) reaches
-the step, repeats the command every republish_period wall seconds (so a rig
-with a command_timeout dead-man switch stays armed), and with exit_when_done
-exits once the schedule has run out.
+It publishes each step's T_a on lapping/ultrasonic_amplitude when the rig's simulated
+time (/clock: the player always runs with use_sim_time) reaches the step, repeats the
+command every republish_period wall seconds (so a rig with a command_timeout dead-man
+switch stays armed), logs one line per step and one when the schedule ends, and with
+exit_when_done exits then. Started against a rig whose time is already past the end of
+the schedule, it plays the schedule from the rig's time at its first /clock and says so.
 """
 
 import sys
@@ -16,37 +17,46 @@ from std_msgs.msg import Float64
 
 from . import qos as profiles
 from .node_main import run
-from .scenario import DEFAULT_SCENARIO, load_schedule
+from .node_parameters import SCENARIO_PLAYER
+from .parameters import NodeParameters, help_lines
+from .scenario import load_schedule
 
-HELP = """
-Parameters: schedule (YAML file, default the shipped paper-scenario: steps of
-{amplitude: N m, duration: s}), step_duration (s, > 0 overrides every step's duration),
-republish_period (s, wall), exit_when_done (bool, default true)."""
+HELP = '\n\nParameters (name, default, description):\n' + '\n'.join(help_lines(SCENARIO_PLAYER))
 
 
 class ScenarioPlayer(Node):
     def __init__(self, qos=profiles):
         super().__init__('scenario_player',
                          parameter_overrides=[Parameter('use_sim_time', value=True)])
-        schedule = load_schedule(self.declare_parameter('schedule', str(DEFAULT_SCENARIO)).value)
-        step_duration = self.declare_parameter('step_duration', 0.0).value
-        self.schedule = schedule.with_durations(step_duration) if step_duration > 0 else schedule
-        self.exit_when_done = self.declare_parameter('exit_when_done', True).value
+        self.p = p = NodeParameters(self, SCENARIO_PLAYER)
+        schedule = load_schedule(p['schedule'])
+        self.schedule = (schedule.with_durations(p['step_duration']) if p['step_duration'] > 0
+                         else schedule)
         self.publisher = self.create_publisher(Float64, 'lapping/ultrasonic_amplitude', qos.COMMAND)
-        self.current = None
+        self.current = self.origin = None
+        self.done = False
         steady = Clock(clock_type=ClockType.STEADY_TIME)   # ticks even while the rig is paused
         self.create_timer(0.02, self.on_tick, clock=steady)
-        self.create_timer(self.declare_parameter('republish_period', 1.0).value, self.republish,
-                          clock=steady)
+        self.create_timer(p['republish_period'], self.republish, clock=steady)
 
     def on_tick(self):
         now = self.get_clock().now().nanoseconds * 1e-9   # 0 until the first /clock
-        if now >= self.schedule.duration:
-            self.get_logger().info(f'scenario done at t = {now:.3f} s')
-            if self.exit_when_done:
+        if self.origin is None and now > 0:
+            self.origin = now if now >= self.schedule.duration else 0.0
+            if self.origin:
+                self.get_logger().warning(
+                    f'the rig is at t = {now:.3f} s, past the end of the schedule '
+                    f'({self.schedule.duration:g} s): playing it from t = {now:.3f} s (reset the '
+                    'rig first to play it from t = 0)')
+        elapsed = now - (self.origin or 0.0)
+        if elapsed >= self.schedule.duration:
+            if not self.done:
+                self.done = True
+                self.get_logger().info(f'scenario done at t = {now:.3f} s')
+            if self.p['exit_when_done']:
                 raise SystemExit(0)
             return
-        index = self.schedule.index_at(now)
+        index = self.schedule.index_at(elapsed)
         if index != self.current:
             self.current = index
             step = self.schedule.steps[index]
