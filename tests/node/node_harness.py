@@ -22,15 +22,15 @@ DOMAIN_ID = int(os.environ.get('LAPPING_TEST_DOMAIN_ID', 0)) or domain_for('node
 DISCOVERY_TIMEOUT = 60.0   # s: node start-up (imports, kernel from cache) and discovery
 
 
-class Simulator:
-    """The simulator executable in a subprocess, its output in a log file."""
+class NodeProcess:
+    """A lapping_sim executable in a subprocess, its output in a log file."""
 
-    def __init__(self, log_path, *ros_args, namespace=None):
-        args = [find_executable('lapping_sim', 'simulator'), '--ros-args', *ros_args]
+    def __init__(self, executable, log_path, *ros_args, namespace=None, node_name=None):
+        args = [find_executable('lapping_sim', executable), '--ros-args', *ros_args]
         if namespace:
             args += ['-r', f'__ns:={namespace}']
         self.namespace = namespace or ''
-        self.node_name = f'{self.namespace}/simulator'
+        self.node_name = f'{self.namespace}/{node_name or executable}'
         self.log_path = log_path
         self._log = open(log_path, 'w')
         env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN_ID), PYTHONUNBUFFERED='1')
@@ -43,9 +43,9 @@ class Simulator:
         with open(self.log_path) as f:
             return f.read()
 
-    def stop(self):
+    def stop(self, sig=signal.SIGINT):
         if self.alive():
-            self.proc.send_signal(signal.SIGINT)
+            self.proc.send_signal(sig)
             try:
                 self.proc.wait(15)
             except subprocess.TimeoutExpired:
@@ -53,6 +53,11 @@ class Simulator:
                 self.proc.wait(5)
         self._log.close()
         return self.proc.returncode
+
+
+class Simulator(NodeProcess):
+    def __init__(self, log_path, *ros_args, namespace=None):
+        super().__init__('simulator', log_path, *ros_args, namespace=namespace)
 
 
 class Ros:

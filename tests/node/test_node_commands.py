@@ -8,6 +8,7 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from lapping_msgs.msg import LappingForce
 from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
 
 from lapping_sim.ros import qos
 from node_harness import diagnostics_values
@@ -103,8 +104,11 @@ def test_a_burst_of_ten_thousand_commands_leaves_the_node_publishing(rig, ros):
     later = chunks_at(ros, forces, 7.0, 5, skip=0)
     sequences = [m.sequence for m in later]
     assert sequences == list(range(sequences[0], sequences[0] + 5))
-    after = latest_diagnostics(ros, diagnostics,
-                               lambda v: int(v['commands_taken']) > int(before['commands_taken']) + 100)
+    def accounted(v):   # every command either taken or superseded in the keep-last queue
+        return sum(int(v[k]) - int(before[k]) for k in ('commands_taken', 'commands_superseded'))
+    after = latest_diagnostics(ros, diagnostics, lambda v: accounted(v) >= 10_001)
+    assert accounted(after) == 10_001, after
+    assert int(after['commands_taken']) - int(before['commands_taken']) < 5_000   # per chunk, not per message
     assert int(after['commands_rejected']) > int(before['commands_rejected'])
     assert int(after['commands_clamped']) > int(before['commands_clamped'])
     assert sim.alive()
@@ -123,6 +127,21 @@ def test_command_timeout_ramps_the_amplitude_to_zero(rig, ros):
         ramp = [m.ultrasonic_amplitude for _, m in forces[start:]]
         assert all(b <= a for a, b in zip(ramp, ramp[1:]))
         assert any(0.0 < a < 8.0 for a in ramp), 'no ramp: amplitude dropped at once'
+        assert ros.get_parameters(sim.node_name, 'ultrasonic_amplitude') == [0.0]
         assert 'ramping T_a to 0' in sim.output()
     finally:
         assert all(r.successful for r in ros.set_parameters(sim.node_name, command_timeout=0.0))
+
+
+def test_the_amplitude_parameter_reads_back_the_amplitude_in_force(rig, ros):
+    sim, _, forces, _ = rig
+    send(rig, ros, 7.0)
+    chunks_at(ros, forces, 7.0, 1, skip=0)   # the first chunk at 7 N m: read back already
+    assert ros.get_parameters(sim.node_name, 'ultrasonic_amplitude') == [7.0]
+    assert ros.call(Trigger, 'lapping/reset').success   # back to the start-up T_a
+    assert ros.get_parameters(sim.node_name, 'ultrasonic_amplitude') == [0.0]
+    assert ros.set_parameters(sim.node_name, ultrasonic_amplitude=3.0)[0].successful
+    chunks_at(ros, forces, 3.0, 1, skip=0)
+    assert ros.get_parameters(sim.node_name, 'ultrasonic_amplitude') == [3.0]
+    send(rig, ros, 0.0)
+    chunks_at(ros, forces, 0.0, 1, skip=0)

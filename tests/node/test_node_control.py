@@ -116,17 +116,25 @@ def test_reset_returns_to_the_initial_condition(rig, ros):
     ('publish_sample_rate', 1e8),       # faster than the integration steps
     ('ultrasonic_amplitude', 31.0),     # above max_amplitude
     ('real_time_factor', 0.0),
+    ('real_time_factor', 1000.0),       # one chunk would exceed MAX_CHUNK_STEPS
+    ('backlash', 1e-300),               # degenerate: the equation is not well scaled
+    ('damping_ratoi', 0.5),             # a typo
+    ('damping_ratio', 'high'),          # a wrong type
 ])
 def test_a_bad_parameter_is_refused_naming_it_and_the_node_runs_on(rig, ros, name, value):
     sim, forces, _ = rig
-    old = ros.get_parameters(sim.node_name, name)[0]
+    known = name != 'damping_ratoi'
+    old = ros.get_parameters(sim.node_name, name)[0] if known else None
     result = ros.set_parameters(sim.node_name, **{name: value})[0]
     assert not result.successful
-    assert name in result.reason, result.reason
-    assert ros.get_parameters(sim.node_name, name)[0] == old
+    assert f"'{name}'" in result.reason, result.reason
+    if known:
+        assert ros.get_parameters(sim.node_name, name)[0] == old
     count = len(forces)
     assert ros.spin_until(lambda: len(forces) > count + 2, 10.0), 'the node stopped publishing'
     assert sim.alive()
+    assert all(np.isfinite([m.peak_force, m.rms_force, m.min_deflection, m.max_deflection]).all()
+               and np.isfinite(m.force).all() for _, m in forces)
 
 
 def test_a_valid_physical_change_rebuilds_the_rig_at_the_current_state(rig, ros):

@@ -69,8 +69,8 @@ class Spec:
     def text(self, values: Mapping[str, Any] | None = None) -> str:
         """The description as describe shows it: unit, exclusive bounds, choices."""
         low, high = self.bounds(values) if values is not None else (self.low, self.high)
-        notes = [f'{">" if self.low_open else ">="} {_fmt(low)}'] if low is not None else []
-        notes += [f'{"<" if self.high_open else "<="} {_fmt(high)}'] if high is not None else []
+        notes = [f'{">" if self.low_open else ">="} {format_bound(low)}'] if low is not None else []
+        notes += [f'{"<" if self.high_open else "<="} {format_bound(high)}'] if high is not None else []
         notes += [f'one of {", ".join(self.choices)}'] if self.choices else []
         unit = f' [{self.unit}]' if self.unit not in ('', '1') else ''
         return self.description + unit + (f' (enforced: {", ".join(notes)})' if notes else '')
@@ -111,14 +111,15 @@ class Spec:
             unit = '' if self.unit in ('', '1') else f' {self.unit}'
             if low is not None and (value <= low if self.low_open else value < low):
                 raise ParameterError(self.name, value, f'must be {">" if self.low_open else ">="} '
-                                                       f'{_fmt(low)}{unit}')
+                                                       f'{format_bound(low)}{unit}')
             if high is not None and (value >= high if self.high_open else value > high):
                 raise ParameterError(self.name, value, f'must be {"<" if self.high_open else "<="} '
-                                                       f'{_fmt(high)}{unit}')
+                                                       f'{format_bound(high)}{unit}')
         return value
 
 
-def _fmt(bound: Any) -> str:
+def format_bound(bound: Any) -> str:
+    """A bound as the descriptions and refusals write it."""
     return f'{bound:g}' if isinstance(bound, float) else str(bound)
 
 
@@ -222,15 +223,15 @@ def markdown_table(specs: Sequence[Spec]) -> str:
     """Rows name | unit | range | default | description, for the README."""
     rows = ['| parameter | unit | range | default | description |', '| --- | --- | --- | --- | --- |']
     for s in specs:
-        low = '' if s.low is None else f'{"(" if s.low_open else "["}{_fmt(s.low)}'
-        high = '' if s.high is None else f'{_fmt(s.high)}{")" if s.high_open else "]"}'
+        low = '' if s.low is None else f'{"(" if s.low_open else "["}{format_bound(s.low)}'
+        high = '' if s.high is None else f'{format_bound(s.high)}{")" if s.high_open else "]"}'
         span = f'{low or "(-inf"}, {high or "inf)"}' if low or high else (
             ', '.join(s.choices) if s.choices else '')
-        default = ', '.join(s.default) if isinstance(s.default, (list, tuple)) else _fmt(s.default)
+        default = ', '.join(s.default) if isinstance(s.default, (list, tuple)) else format_bound(s.default)
         rows.append(f'| `{s.name}` | {s.unit if s.unit not in ("", "1") else ""} | {span} | '
                     f'{default or "(empty)"} | {s.description}{" (read-only)" if s.read_only else ""} |')
     return '\n'.join(rows)
 
 
 def help_lines(specs: Sequence[Spec]) -> list[str]:
-    return [f'  {s.name:26} {_fmt(s.default)!s:14} {s.text()}' for s in specs]
+    return [f'  {s.name:26} {format_bound(s.default)!s:14} {s.text()}' for s in specs]

@@ -50,6 +50,7 @@ class RigServices:
             node.failure, node.carry = '', 0.0
             node.amplitude.set(node.initial_amplitude)
             node.pace.restart()
+            node.p.publish_value('ultrasonic_amplitude', node.amplitude.value)
             node.publish_clock()
             response.message = f'reset: t = 0, T_a = {node.amplitude.value:g} N m'
         response.success = response.message.startswith('reset:')

@@ -83,6 +83,8 @@ NODE = (
 )
 NODE_NAMES = tuple(s.name for s in NODE)
 _RIG_FIELDS = {f.name: f.metadata for f in fields(RigParameters)}
+_WITH_THE_OTHERS = (f'; with the others also refused where the rig would be degenerate or one '
+                    f'chunk would exceed {MAX_CHUNK_STEPS:,} RK4 steps')
 
 
 def rig_specs(preset: str) -> tuple[Spec, ...]:
@@ -90,8 +92,9 @@ def rig_specs(preset: str) -> tuple[Spec, ...]:
     base, specs = load_preset(preset), []
     for name, meta in _RIG_FIELDS.items():
         high = 'max_amplitude' if name == 'ultrasonic_amplitude' else meta['high']
-        specs.append(Spec(name, getattr(base, name), meta['description'], meta['unit'],
-                          meta['low'], high, low_open=meta['low_open'], choices=meta['choices']))
+        text = meta['description'] + ('' if meta['choices'] else _WITH_THE_OTHERS)
+        specs.append(Spec(name, getattr(base, name), text, meta['unit'], meta['low'], high,
+                          low_open=meta['low_open'], choices=meta['choices']))
     return tuple(specs)
 
 

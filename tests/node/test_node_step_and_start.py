@@ -1,0 +1,66 @@
+"""A step request is bounded and worked off in slices (the node keeps answering and stops on
+SIGTERM at once); the start gate holds the rig until its consumers will get sequence 1."""
+
+import signal
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection
+from lapping_msgs.srv import Step
+from rosgraph_msgs.msg import Clock
+
+from lapping_sim.ros import qos
+from node_harness import diagnostics_values
+
+
+def test_a_huge_step_is_refused_and_a_long_one_starves_nothing(ros, start_simulator):
+    clock = ros.collect(Clock, '/clock', qos.CLOCK)
+    sim = start_simulator('-p', 'lockstep:=true', namespace='/stepping')
+    refused = ros.call(Step, '/stepping/lapping/step', Step.Request(chunks=4294967295))  # -1
+    assert not refused.success and 'at most 10000' in refused.message, refused.message
+    client = ros.node.create_client(Step, '/stepping/lapping/step')
+    assert ros.spin_until(client.service_is_ready)
+    stepping = client.call_async(Step.Request(chunks=10000))
+    ros.spin_for(1.0)
+    before = len(clock)
+    asked = time.monotonic()
+    assert ros.get_parameters(sim.node_name, 'real_time_factor') == [1.0]
+    answered = time.monotonic() - asked
+    ros.spin_for(1.0)
+    assert not stepping.done(), 'the step finished before it could be tested'
+    times = [m.clock.sec + 1e-9 * m.clock.nanosec for _, m in clock[before:]]
+    assert len(times) >= 5 and times[-1] > times[0], '/clock starved during the step'
+    assert answered < 1.0, f'a parameter get took {answered:.2f} s during the step'
+    signalled = time.monotonic()
+    sim.proc.send_signal(signal.SIGTERM)
+    sim.proc.wait(10)
+    assert time.monotonic() - signalled < 1.0
+    assert sim.proc.returncode == 0, sim.output()[-2000:]
+
+
+def test_the_gate_holds_the_rig_until_its_consumers_get_sequence_1(ros, start_simulator):
+    diagnostics = ros.collect(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
+    sim = start_simulator('-p', 'wait_for_subscribers:=1', '-p', 'wait_timeout:=0.0',
+                          namespace='/gated')
+
+    def state():
+        return [diagnostics_values(m)[1].get('start') for _, m in diagnostics]
+    assert ros.spin_until(lambda: 'waiting for subscribers' in state()), sim.output()
+    ros.spin_for(2.0)
+    assert 'started' not in state(), 'the rig started with nobody listening'
+    topics = [ros.collect(kind, f'/gated/lapping/{name}') for kind, name in (
+        (LappingForce, 'force'), (MeshDeflection, 'deflection'), (PoincareSection, 'poincare'))]
+    assert ros.spin_until(lambda: all(len(t) >= 5 for t in topics), 60.0), sim.output()
+    for received in topics:
+        sequences = [m.sequence for _, m in received]
+        assert sequences == list(range(1, len(sequences) + 1))
+    assert 'have the first chunk: starting' in sim.output()
+
+
+def test_a_rig_that_waits_too_long_starts_anyway_and_says_so(ros, start_simulator):
+    forces = ros.collect(LappingForce, '/impatient/lapping/force')
+    sim = start_simulator('-p', 'wait_for_subscribers:=3', '-p', 'wait_timeout:=1.0',
+                          namespace='/impatient')
+    assert ros.spin_until(lambda: len(forces) >= 5, 60.0), sim.output()
+    assert 'starting after 1 s without every consumer ready' in sim.output()
+    assert 'lapping/force has 1' in sim.output()
