@@ -48,6 +48,19 @@ def latest_diagnostics(ros, diagnostics, predicate, timeout=10.0):
     return diagnostics_values(diagnostics[-1][1])[1]
 
 
+def settled_counts(ros, diagnostics):
+    """The simulator's values once two /diagnostics in a row, both newer than now, agree on the
+    command counts (so no earlier command is still on its way)."""
+    start, keys = len(diagnostics), ('commands_taken', 'commands_superseded')
+
+    def settled():
+        last = [diagnostics_values(m)[1] for _, m in diagnostics[start:][-2:]]
+        return len(last) == 2 and all(a.get(k) == b.get(k) is not None
+                                      for a, b in [last] for k in keys)
+    assert ros.spin_until(settled, 20.0)
+    return diagnostics_values(diagnostics[-1][1])[1]
+
+
 def test_amplitude_moves_the_regime_as_the_physics_says(rig, ros):
     """paper-regimes: 0 N m no separation, 10 N m drive-side impacts only, 16.5 N m back-side."""
     _, _, forces, _ = rig
@@ -90,7 +103,7 @@ def test_bad_commands_are_rejected_or_clamped_and_counted(rig, ros):
 
 def test_a_burst_of_ten_thousand_commands_leaves_the_node_publishing(rig, ros):
     sim, command, forces, diagnostics = rig
-    before = latest_diagnostics(ros, diagnostics, lambda v: 'commands_taken' in v)
+    before = settled_counts(ros, diagnostics)
     values = (5.0, math.nan, -1.0, 1e9, 12.0)
     start = time.monotonic()
     for i in range(10_000):

@@ -35,6 +35,10 @@ def test_the_rig_finds_the_three_regimes_in_order(run):
     settled = [r for r in live if r not in ('transient', 'insufficient data')]
     order = [r for i, r in enumerate(settled) if i == 0 or r != settled[i - 1]]
     assert order == ['no separation', 'periodic impacts', 'chaotic']
+    # the simulator waited for the analyser and the recorder: the first verdict covers the
+    # first 0.5 s of the first step
+    first = re.search(r'^  t =\s+([0-9.]+) s  T_a =\s+([0-9.]+) N m', result.stdout, re.MULTILINE)
+    assert (float(first.group(1)), float(first.group(2))) == (0.5, 0.0), result.stdout
     assert 'offline analysis of the bag' in result.stdout
 
 

@@ -58,6 +58,8 @@ class Spec:
     high_open: bool = False
     choices: tuple[str, ...] = ()
     read_only: bool = False
+    also: str = ''   # a constraint together with other parameters, checked by the node
+
 
     @property
     def kind(self) -> type:
@@ -73,7 +75,8 @@ class Spec:
         notes += [f'{"<" if self.high_open else "<="} {format_bound(high)}'] if high is not None else []
         notes += [f'one of {", ".join(self.choices)}'] if self.choices else []
         unit = f' [{self.unit}]' if self.unit not in ('', '1') else ''
-        return self.description + unit + (f' (enforced: {", ".join(notes)})' if notes else '')
+        return (self.description + unit + (f' (enforced: {", ".join(notes)})' if notes else '')
+                + (f'; {self.also}' if self.also else ''))
 
     def descriptor(self, values: Mapping[str, Any]) -> ParameterDescriptor:
         d = ParameterDescriptor(name=self.name, type=_TYPES[self.kind], read_only=self.read_only,
@@ -228,8 +231,9 @@ def markdown_table(specs: Sequence[Spec]) -> str:
         span = f'{low or "(-inf"}, {high or "inf)"}' if low or high else (
             ', '.join(s.choices) if s.choices else '')
         default = ', '.join(s.default) if isinstance(s.default, (list, tuple)) else format_bound(s.default)
+        notes = (' (read-only)' if s.read_only else '') + (' *' if s.also else '')
         rows.append(f'| `{s.name}` | {s.unit if s.unit not in ("", "1") else ""} | {span} | '
-                    f'{default or "(empty)"} | {s.description}{" (read-only)" if s.read_only else ""} |')
+                    f'{default or "(empty)"} | {s.description}{notes} |')
     return '\n'.join(rows)
 
 

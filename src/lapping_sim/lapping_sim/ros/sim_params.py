@@ -52,17 +52,16 @@ PRESET = Spec('preset', DEFAULT_PRESET, 'shipped preset giving the defaults of t
               'parameters; explicit overrides win', choices=preset_names(), read_only=True)
 NODE = (
     PRESET,
-    Spec('chunk_period', 0.01, 'wall-clock period of the integration timer; with '
-         'real_time_factor also bounded by one chunk holding at most '
-         f'{MAX_CHUNK_STEPS:,} RK4 steps (refused above it)', 's', 1e-3, 1.0),
+    Spec('chunk_period', 0.01, 'wall-clock period of the integration timer', 's', 1e-3, 1.0,
+         also=f'refused where one chunk would exceed {MAX_CHUNK_STEPS:,} RK4 steps'),
     Spec('real_time_factor', 1.0, 'simulated seconds per wall second; one chunk is '
-         'real_time_factor x chunk_period of simulated time and may hold at most '
-         f'{MAX_CHUNK_STEPS:,} RK4 steps (refused above it)', '1', 1e-4, 1000.0),
+         'real_time_factor x chunk_period of simulated time', '1', 1e-4, 1000.0,
+         also=f'refused where one chunk would exceed {MAX_CHUNK_STEPS:,} RK4 steps'),
     Spec('publish_sample_rate', DEFAULT_SAMPLE_RATE, 'rate of the published samples in '
          'simulated time, rounded to a whole number of integration steps; statistics use '
          'every step. The default resolves the 21 kHz ultrasonic motion (about 5 samples per '
-         'cycle); below 2 f_a it aliases. Refused above the integration rate 1/step '
-         '(3.0e6 Hz on paper-regimes)', 'Hz', 1.0, 1e9),
+         'cycle); below 2 f_a it aliases', 'Hz', 1.0, 1e9,
+         also='refused above the integration rate 1/step (3.0e6 Hz on paper-regimes)'),
     Spec('max_amplitude', 30.0, 'commands on lapping/ultrasonic_amplitude above it are clamped '
          'to it; the upper bound of ultrasonic_amplitude', 'N m', 0.0, 1e5, read_only=True),
     Spec('command_timeout', 0.0, 'dead-man switch on the steady clock: with no command for '
@@ -83,8 +82,9 @@ NODE = (
 )
 NODE_NAMES = tuple(s.name for s in NODE)
 _RIG_FIELDS = {f.name: f.metadata for f in fields(RigParameters)}
-_WITH_THE_OTHERS = (f'; with the others also refused where the rig would be degenerate or one '
-                    f'chunk would exceed {MAX_CHUNK_STEPS:,} RK4 steps')
+WITH_THE_OTHERS = (f'with the others also refused where the rig would be degenerate '
+                   f'(core.params.check_runnable) or one chunk would exceed {MAX_CHUNK_STEPS:,} '
+                   'RK4 steps')
 
 
 def rig_specs(preset: str) -> tuple[Spec, ...]:
@@ -92,9 +92,9 @@ def rig_specs(preset: str) -> tuple[Spec, ...]:
     base, specs = load_preset(preset), []
     for name, meta in _RIG_FIELDS.items():
         high = 'max_amplitude' if name == 'ultrasonic_amplitude' else meta['high']
-        text = meta['description'] + ('' if meta['choices'] else _WITH_THE_OTHERS)
-        specs.append(Spec(name, getattr(base, name), text, meta['unit'], meta['low'], high,
-                          low_open=meta['low_open'], choices=meta['choices']))
+        specs.append(Spec(name, getattr(base, name), meta['description'], meta['unit'],
+                          meta['low'], high, low_open=meta['low_open'], choices=meta['choices'],
+                          also='' if meta['choices'] else WITH_THE_OTHERS))
     return tuple(specs)
 
 

@@ -1,0 +1,26 @@
+"""The README's tables of every node's parameters, generated from the specs the nodes declare,
+so that they cannot drift: `python -m lapping_sim.ros.parameter_docs` prints them
+(tests/params checks that README.md holds exactly this text)."""
+
+from ..core.presets import DEFAULT_PRESET
+from .node_parameters import RECORDER, SCENARIO_PLAYER, analyser_specs
+from .parameters import markdown_table
+from .sim_params import NODE, rig_specs
+
+FOOTNOTE = ('\\* also refused where, together with the other parameters, the constraint its '
+            'description states (`ros2 param describe`) is not met.')
+
+
+def node_specs():
+    from .controller_node import SPECS as CONTROLLER   # the node module builds them
+    return {'simulator': NODE + rig_specs(DEFAULT_PRESET), 'analyser': analyser_specs({}),
+            'recorder': RECORDER, 'scenario_player': SCENARIO_PLAYER, 'controller': CONTROLLER}
+
+
+def markdown() -> str:
+    parts = [f'#### `{name}`\n\n{markdown_table(specs)}' for name, specs in node_specs().items()]
+    return '\n\n'.join(parts) + '\n\n' + FOOTNOTE
+
+
+if __name__ == '__main__':
+    print(markdown())
