@@ -10,6 +10,7 @@ line per phase, then `flood_sent=... accounted=... rtf_quiet=... rtf_flood=... l
 
 import argparse
 import math
+import multiprocessing
 import os
 import signal
 import subprocess
@@ -48,7 +49,6 @@ def main(argv=None):
     node.create_subscription(DiagnosticArray, '/diagnostics', lambda m: counts.update(
         {kv.key: kv.value for s in m.status if s.name.endswith('simulator: rig') for kv in s.values}),
         qos.DIAGNOSTICS)
-    command = node.create_publisher(Float64, 'lapping/ultrasonic_amplitude', qos.COMMAND)
 
     def spin(seconds):
         end = time.monotonic() + seconds
@@ -56,20 +56,23 @@ def main(argv=None):
             executor.spin_once(timeout_sec=0.01)
 
     try:
-        while not (forces and command.get_subscription_count() and 'commands_taken' in counts):
+        while not (forces and 'commands_taken' in counts):
             spin(0.1)
         spin(3.0)
-        command.publish(Float64(data=0.0))   # the publisher's first command: counted from here
         quiet = phase(forces, spin, args.seconds)
         before = sum(int(counts[k]) for k in ('commands_taken', 'commands_superseded'))
-        sent, start = 0, time.monotonic()
-        while time.monotonic() - start < args.seconds:
-            command.publish(Float64(data=VALUES[sent % len(VALUES)]))
-            sent += 1
-            if sent % 100 == 0:
-                executor.spin_once(timeout_sec=0.0)
-                time.sleep(max(0.0, start + sent / args.rate - time.monotonic()))
-        flood = fit(forces[quiet[2]:])
+        spawn = multiprocessing.get_context('spawn')
+        sent, flooding = spawn.Value('q', 0), spawn.Event()
+        flooder = spawn.Process(target=flood, args=(args.domain, args.seconds, args.rate, sent,
+                                                     flooding))
+        flooder.start()   # its own process: the probe here only receives
+        while not flooding.is_set():
+            spin(0.05)
+        start = len(forces)
+        spin(args.seconds)
+        flooder.join(60)
+        sent = sent.value
+        flood_rtf = fit(forces[start:])
         spin(3.0)   # the last commands and two /diagnostics periods
         accounted = sum(int(counts[k]) for k in ('commands_taken', 'commands_superseded')) - before
         lost = int(np.count_nonzero(np.diff([m.sequence for _, m in forces]) != 1))
@@ -79,12 +82,36 @@ def main(argv=None):
         node.destroy_node()
         rclpy.try_shutdown(context=context)
     print(f'quiet: real-time factor {quiet[0]:.3f} over {args.seconds:g} s')
-    print(f'flood: {sent} commands in {args.seconds:g} s, real-time factor {flood:.3f}; '
+    print(f'flood: {sent} commands in {args.seconds:g} s, real-time factor {flood_rtf:.3f}; '
           f'diagnostics: {accounted} taken or superseded, rejected {counts["commands_rejected"]}, '
           f'clamped {counts["commands_clamped"]}')
     print(f'flood_sent={sent} accounted={accounted} rtf_quiet={quiet[0]:.3f} '
-          f'rtf_flood={flood:.3f} lost={lost}')
+          f'rtf_flood={flood_rtf:.3f} lost={lost}')
     return 0 if accounted == sent and lost == 0 else 1
+
+
+def flood(domain, seconds, rate, sent, flooding):
+    """In a process of its own: commands at rate per second for seconds."""
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain)
+    node = rclpy.create_node('command_flooder', context=context)
+    command = node.create_publisher(Float64, 'lapping/ultrasonic_amplitude', qos.COMMAND)
+    while not command.get_subscription_count():
+        time.sleep(0.05)
+    time.sleep(1.0)
+    command.publish(Float64(data=0.0))   # the first command: counted from here on
+    time.sleep(1.0)
+    count, start = 1, time.monotonic()
+    flooding.set()
+    while time.monotonic() - start < seconds:
+        command.publish(Float64(data=VALUES[count % len(VALUES)]))
+        count += 1
+        if count % 100 == 0:
+            time.sleep(max(0.0, start + count / rate - time.monotonic()))
+    sent.value = count
+    time.sleep(1.0)   # the last ones delivered
+    node.destroy_node()
+    rclpy.try_shutdown(context=context)
 
 
 def fit(received):
