@@ -197,10 +197,10 @@ def test_unwritable_or_existing_output_is_a_clear_error(tmp_path):
     assert 'already exists' in err
     err = run_recorder_expecting_error(tmp_path, str(tmp_path / 'new'), 'compression:=bz2',
                                        name='badparam')
-    assert "compression 'bz2'" in err
+    assert "parameter 'compression' = 'bz2': must be one of" in err
     err = run_recorder_expecting_error(tmp_path, str(tmp_path / 'new'), 'flush_period:=0',
                                        name='badflush')
-    assert 'flush_period 0' in err and not os.path.exists(tmp_path / 'new')
+    assert "parameter 'flush_period' = 0.0: must be > 0" in err and not os.path.exists(tmp_path / 'new')
 
 
 def test_recorder_help():

@@ -131,4 +131,4 @@ def test_help_and_a_bad_setting_need_no_rig():
                              capture_output=True, text=True, timeout=60)
     assert refused.returncode == 2
     assert refused.stderr.strip().splitlines()[-1] == (
-        "controller: parameter 'tolerance' = -0.5: must be a finite number >= 0 N m")
+        "controller: parameter 'tolerance' = -0.5: must be > 0 N m")

@@ -22,18 +22,12 @@ from std_msgs.msg import Float64
 
 from . import qos as profiles
 from ..control.loop import DONE, PROBE, STEP, ControlLoop
-from ..control.parameters import NODE_PARAMETERS, SEARCH_PARAMETERS
+from ..control.parameters import SEARCH_PARAMETERS
 from ..control.search import AmplitudeSearch, SearchSettings
 from .messages import stamp_seconds
 from .node_main import run
-from .parameters import NodeParameters, Spec, help_lines
-
-SPECS = tuple(Spec(**entry) for entry in NODE_PARAMETERS + SEARCH_PARAMETERS)
-
-
-def check_search(values, changed):
-    """The search's own cross-checks (start_amplitude <= max_amplitude)."""
-    SearchSettings.from_parameters({s['name']: values[s['name']] for s in SEARCH_PARAMETERS})
+from .node_parameters import CONTROLLER, check_search
+from .parameters import NodeParameters, help_lines
 
 
 def guarded(callback):
@@ -50,7 +44,7 @@ def guarded(callback):
 class ControllerNode(Node):
     def __init__(self, qos=profiles):
         super().__init__('controller')
-        self.p = p = NodeParameters(self, SPECS, check_search)
+        self.p = p = NodeParameters(self, CONTROLLER, check_search)
         search = AmplitudeSearch(SearchSettings.from_parameters(
             {s['name']: p[s['name']] for s in SEARCH_PARAMETERS}))
         self.loop = ControlLoop(search, float(p['refresh_period']), bool(p['lockstep']),
@@ -135,7 +129,7 @@ class ControllerNode(Node):
 
 def main(args=None):
     return run(ControllerNode, 'ros2 run lapping_sim controller', __doc__ + '\n\nParameters (name, default, '
-               'description):\n' + '\n'.join(help_lines(SPECS)), args)
+               'description):\n' + '\n'.join(help_lines(CONTROLLER)), args)
 
 
 if __name__ == '__main__':

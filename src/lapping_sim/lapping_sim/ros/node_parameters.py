@@ -1,6 +1,6 @@
-"""Parameter tables of the analyser, the recorder and the scenario player (specs of
-lapping_sim.ros.parameters; the simulator's are in sim_params, the controller's in
-lapping_sim.control.parameters). Adding a parameter is one entry here; the node reads it
+"""Parameter tables of the analyser, the recorder, the scenario player and the controller
+(specs of lapping_sim.ros.parameters; the simulator's are in sim_params; the controller's
+entries are data in lapping_sim.control.parameters). Adding a parameter is one entry here; the node reads it
 as node.p[name]. All of these are read at start (read-only): the objects built from them
 (the Analyser, the bag writer, the schedule) are built once.
 """
@@ -12,6 +12,8 @@ from typing import Any
 from ..analysis.errors import AnalysisError
 from ..analysis.settings import REFRESH_PERIOD, AnalysisSettings
 from ..bag.writer import COMPRESSIONS
+from ..control.parameters import NODE_PARAMETERS, SEARCH_PARAMETERS
+from ..control.search import SearchSettings
 from ..core.errors import ParameterError
 from ..core.presets import DEFAULT_PRESET, load_preset, preset_names
 from .parameters import Spec
@@ -120,3 +122,10 @@ SCENARIO_PLAYER = (
          read_only=True),
     Spec('exit_when_done', True, 'exit (status 0) once the schedule has run out'),
 )
+
+CONTROLLER = tuple(Spec(**entry) for entry in NODE_PARAMETERS + SEARCH_PARAMETERS)
+
+
+def check_search(values: dict[str, Any], changed: set[str]) -> None:
+    """The search's own cross-checks (start_amplitude <= max_amplitude)."""
+    SearchSettings.from_parameters({s['name']: values[s['name']] for s in SEARCH_PARAMETERS})

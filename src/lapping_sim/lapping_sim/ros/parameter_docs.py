@@ -3,7 +3,7 @@ so that they cannot drift: `python -m lapping_sim.ros.parameter_docs` prints the
 (tests/params checks that README.md holds exactly this text)."""
 
 from ..core.presets import DEFAULT_PRESET
-from .node_parameters import RECORDER, SCENARIO_PLAYER, analyser_specs
+from .node_parameters import CONTROLLER, RECORDER, SCENARIO_PLAYER, analyser_specs
 from .parameters import markdown_table
 from .sim_params import NODE, rig_specs
 
@@ -12,7 +12,6 @@ FOOTNOTE = ('\\* also refused where, together with the other parameters, the con
 
 
 def node_specs():
-    from .controller_node import SPECS as CONTROLLER   # the node module builds them
     return {'simulator': NODE + rig_specs(DEFAULT_PRESET), 'analyser': analyser_specs({}),
             'recorder': RECORDER, 'scenario_player': SCENARIO_PLAYER, 'controller': CONTROLLER}
 
