@@ -148,3 +148,9 @@ def test_the_readme_tables_are_the_specs():
     end = readme.index('<!-- end of parameter tables -->')
     assert readme[start:end].split('-->', 1)[1].strip() == markdown().strip(), \
         'README out of date: python -m lapping_sim.ros.parameter_docs'
+
+
+def test_the_controller_knows_the_simulators_step_bound():
+    from lapping_sim.control.parameters import MAX_STEP_CHUNKS as CONTROLLER_BOUND
+    from lapping_sim.ros.sim_params import MAX_STEP_CHUNKS
+    assert CONTROLLER_BOUND == MAX_STEP_CHUNKS
