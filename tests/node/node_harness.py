@@ -97,15 +97,6 @@ class Ros:
             msg_type, topic, lambda m: received.append((time.monotonic(), m)), profile)
         return received
 
-    def wait_matched(self, *collected, grace=1.0):
-        """Until the subscriptions behind these collect() lists have matched a publisher,
-        then a grace period for the publisher's side (a rig stepped at once must not
-        publish into the gap between the two)."""
-        subscriptions = [self._subscriptions[id(c)] for c in collected]
-        assert self.spin_until(lambda: all(s.get_publisher_count() > 0 for s in subscriptions)), \
-            'no publisher matched'
-        self.spin_for(grace)
-
     def publisher(self, msg_type, topic, profile=qos.COMMAND):
         pub = self.node.create_publisher(msg_type, topic, profile)
         assert self.spin_until(lambda: pub.get_subscription_count() > 0), f'nobody on {topic}'

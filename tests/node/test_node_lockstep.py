@@ -22,8 +22,9 @@ def run(ros, start_simulator, namespace, *extra):
                   poincare=ros.collect(PoincareSection, f'{namespace}/lapping/poincare'))
     sim = start_simulator('-p', 'lockstep:=true', '-p', f'chunk_period:={CHUNK_PERIOD}',
                           '-p', f'real_time_factor:={RTF}', '-p', f'publish_sample_rate:={RATE}',
-                          *extra, namespace=namespace)
-    ros.wait_matched(*topics.values())
+                          '-p', 'wait_for_subscribers:=1', *extra, namespace=namespace)
+    # no waiting here: the simulator's start gate holds the first step until this test's
+    # subscriptions have acknowledged its first chunk
     replies = []
     for chunks, amplitude in SCRIPT:
         if amplitude is not None:
