@@ -8,6 +8,7 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from lapping_msgs.msg import LappingForce
 from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
 
 from lapping_sim.ros import qos
 from node_harness import diagnostics_values
@@ -47,6 +48,19 @@ def latest_diagnostics(ros, diagnostics, predicate, timeout=10.0):
     return diagnostics_values(diagnostics[-1][1])[1]
 
 
+def settled_counts(ros, diagnostics):
+    """The simulator's values once two /diagnostics in a row, both newer than now, agree on the
+    command counts (so no earlier command is still on its way)."""
+    start, keys = len(diagnostics), ('commands_taken', 'commands_superseded')
+
+    def settled():
+        last = [diagnostics_values(m)[1] for _, m in diagnostics[start:][-2:]]
+        return len(last) == 2 and all(a.get(k) == b.get(k) is not None
+                                      for a, b in [last] for k in keys)
+    assert ros.spin_until(settled, 20.0)
+    return diagnostics_values(diagnostics[-1][1])[1]
+
+
 def test_amplitude_moves_the_regime_as_the_physics_says(rig, ros):
     """paper-regimes: 0 N m no separation, 10 N m drive-side impacts only, 16.5 N m back-side."""
     _, _, forces, _ = rig
@@ -68,7 +82,7 @@ def test_amplitude_moves_the_regime_as_the_physics_says(rig, ros):
 
 def test_bad_commands_are_rejected_or_clamped_and_counted(rig, ros):
     sim, _, forces, diagnostics = rig
-    before = latest_diagnostics(ros, diagnostics, lambda v: 'rejected' in v)
+    before = latest_diagnostics(ros, diagnostics, lambda v: 'commands_rejected' in v)
     for value in (math.nan, math.inf, -math.inf, -1.0):
         send(rig, ros, value)
         ros.spin_for(0.05)
@@ -77,10 +91,11 @@ def test_bad_commands_are_rejected_or_clamped_and_counted(rig, ros):
     assert clamped[0].ultrasonic_amplitude == MAX_AMPLITUDE
     after = latest_diagnostics(
         ros, diagnostics,
-        lambda v: int(v['rejected']) >= int(before['rejected']) + 4
-        and int(v['clamped']) >= int(before['clamped']) + 1)
+        lambda v: int(v['commands_rejected']) >= int(before['commands_rejected']) + 4
+        and int(v['commands_clamped']) >= int(before['commands_clamped']) + 1)
     assert after['integration'] == 'ok'
-    assert 'rejected amplitude command nan' in sim.output()
+    # one summary line per diagnostics period, not one per bad command
+    assert ros.spin_until(lambda: 'rejected (not finite and >= 0)' in sim.output(), 5.0)
     assert 'clamped to max_amplitude' in sim.output()
     send(rig, ros, 0.0)
     chunks_at(ros, forces, 0.0, 1, skip=0)
@@ -88,7 +103,7 @@ def test_bad_commands_are_rejected_or_clamped_and_counted(rig, ros):
 
 def test_a_burst_of_ten_thousand_commands_leaves_the_node_publishing(rig, ros):
     sim, command, forces, diagnostics = rig
-    before = latest_diagnostics(ros, diagnostics, lambda v: 'commands' in v)
+    before = settled_counts(ros, diagnostics)
     values = (5.0, math.nan, -1.0, 1e9, 12.0)
     start = time.monotonic()
     for i in range(10_000):
@@ -102,10 +117,13 @@ def test_a_burst_of_ten_thousand_commands_leaves_the_node_publishing(rig, ros):
     later = chunks_at(ros, forces, 7.0, 5, skip=0)
     sequences = [m.sequence for m in later]
     assert sequences == list(range(sequences[0], sequences[0] + 5))
-    after = latest_diagnostics(ros, diagnostics,
-                               lambda v: int(v['commands']) > int(before['commands']) + 100)
-    assert int(after['rejected']) > int(before['rejected'])
-    assert int(after['clamped']) > int(before['clamped'])
+    def accounted(v):   # every command either taken or superseded in the keep-last queue
+        return sum(int(v[k]) - int(before[k]) for k in ('commands_taken', 'commands_superseded'))
+    after = latest_diagnostics(ros, diagnostics, lambda v: accounted(v) >= 10_001)
+    assert accounted(after) == 10_001, after
+    assert int(after['commands_taken']) - int(before['commands_taken']) < 5_000   # per chunk, not per message
+    assert int(after['commands_rejected']) > int(before['commands_rejected'])
+    assert int(after['commands_clamped']) > int(before['commands_clamped'])
     assert sim.alive()
 
 
@@ -122,6 +140,21 @@ def test_command_timeout_ramps_the_amplitude_to_zero(rig, ros):
         ramp = [m.ultrasonic_amplitude for _, m in forces[start:]]
         assert all(b <= a for a, b in zip(ramp, ramp[1:]))
         assert any(0.0 < a < 8.0 for a in ramp), 'no ramp: amplitude dropped at once'
+        assert ros.get_parameters(sim.node_name, 'ultrasonic_amplitude') == [0.0]
         assert 'ramping T_a to 0' in sim.output()
     finally:
         assert all(r.successful for r in ros.set_parameters(sim.node_name, command_timeout=0.0))
+
+
+def test_the_amplitude_parameter_reads_back_the_amplitude_in_force(rig, ros):
+    sim, _, forces, _ = rig
+    send(rig, ros, 7.0)
+    chunks_at(ros, forces, 7.0, 1, skip=0)   # the first chunk at 7 N m: read back already
+    assert ros.get_parameters(sim.node_name, 'ultrasonic_amplitude') == [7.0]
+    assert ros.call(Trigger, 'lapping/reset').success   # back to the start-up T_a
+    assert ros.get_parameters(sim.node_name, 'ultrasonic_amplitude') == [0.0]
+    assert ros.set_parameters(sim.node_name, ultrasonic_amplitude=3.0)[0].successful
+    chunks_at(ros, forces, 3.0, 1, skip=0)
+    assert ros.get_parameters(sim.node_name, 'ultrasonic_amplitude') == [3.0]
+    send(rig, ros, 0.0)
+    chunks_at(ros, forces, 0.0, 1, skip=0)
