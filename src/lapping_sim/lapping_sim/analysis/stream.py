@@ -305,32 +305,59 @@ class Analyser:
             else:
                 self.add_samples(chunk)
 
-    def classify(self) -> Verdict:
-        """A verdict on the current window; never raises."""
+    def snapshot(self) -> Snapshot:
+        """The inputs of a verdict on the current window, copied: evaluate() may run later,
+        in another thread, while chunks go on arriving. Takes the problems noted so far."""
         w = self.window
-        problems, w.problems = w.problems, []
+        problems, w.problems = tuple(w.problems), []
+        if not math.isfinite(w.change_time):
+            return Snapshot(problems, math.nan, 'no sample chunk received yet')
+        if not math.isfinite(w.strobe_period):
+            return Snapshot(problems, w.amplitude,
+                            'no strobe chunk received yet (strobe period unknown)')
+        if not math.isfinite(w.sample_period):
+            return Snapshot(problems, w.amplitude, 'no sample period known')
         try:
-            if not math.isfinite(w.change_time):
-                return _empty_verdict('no sample chunk received yet', problems)
-            if not math.isfinite(w.strobe_period):
-                return _empty_verdict('no strobe chunk received yet (strobe period unknown)',
-                                      problems, w.amplitude)
-            if not math.isfinite(w.sample_period):
-                return _empty_verdict('no sample period known', problems, w.amplitude)
-            verdict = classify(**w.arrays(), sample_period=w.sample_period,
-                               mesh_period=self.mesh_period, strobe_period=w.strobe_period,
-                               amplitude=w.amplitude,
-                               time_since_change=w.latest_time - w.change_time,
-                               end_time=w.latest_time, settings=self.settings)
+            inputs = dict(w.arrays(), sample_period=w.sample_period,
+                          strobe_period=w.strobe_period, amplitude=w.amplitude,
+                          time_since_change=w.latest_time - w.change_time,
+                          end_time=w.latest_time)
         except Exception as error:   # the streaming classifier reports, it never crashes
-            return _empty_verdict(f'analysis failed: {type(error).__name__}: {error}', problems,
-                                  w.amplitude)
+            return Snapshot(problems, w.amplitude,
+                            f'analysis failed: {type(error).__name__}: {error}')
+        return Snapshot(problems, w.amplitude, '', inputs)
+
+    def evaluate(self, snapshot: Snapshot) -> Verdict:
+        """The verdict on a snapshot; never raises."""
+        problems = list(snapshot.problems)
+        if snapshot.not_ready:
+            return empty_verdict(snapshot.not_ready, problems, snapshot.amplitude)
+        try:
+            verdict = classify(**snapshot.inputs, mesh_period=self.mesh_period,
+                               settings=self.settings)
+        except Exception as error:   # the streaming classifier reports, it never crashes
+            return empty_verdict(f'analysis failed: {type(error).__name__}: {error}', problems,
+                                  snapshot.amplitude)
         if problems:
             verdict = _with_evidence(verdict, problems)
         return verdict
 
+    def classify(self) -> Verdict:
+        """A verdict on the current window; never raises."""
+        return self.evaluate(self.snapshot())
 
-def _empty_verdict(reason: str, problems: list[str], amplitude: float = math.nan) -> Verdict:
+
+@dataclass(frozen=True)
+class Snapshot:
+    """What one verdict is taken on (Analyser.snapshot): the window's data, copied."""
+
+    problems: tuple[str, ...]       # why data were dropped since the previous snapshot
+    amplitude: float                # N m
+    not_ready: str = ''             # why no verdict can be taken; '' when it can
+    inputs: dict[str, Any] = field(default_factory=dict)   # classify() keyword arguments
+
+
+def empty_verdict(reason: str, problems: list[str], amplitude: float = math.nan) -> Verdict:
     return Verdict(REGIME_INSUFFICIENT_DATA, REGIME_NAMES[REGIME_INSUFFICIENT_DATA], 0,
                    CONTACT_NONE, 'unknown', math.nan, math.nan, math.nan, math.nan, math.nan, 0.0,
                    0.0, amplitude, math.nan, math.nan, math.nan, math.nan,

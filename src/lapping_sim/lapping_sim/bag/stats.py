@@ -1,12 +1,17 @@
-"""Per-topic reception counts and gaps found from the messages' ``sequence`` field.
+"""Per-topic reception counts, gaps, restarts and silence, found from the messages' ``sequence``.
 
 A publisher numbers its messages 1, 2, 3, ...; a recorder that sees 7 after 4
 missed 2 (5 and 6). A number at or below the previous one (publisher
-restarted, duplicate, reordering) is counted in ``restarts`` and becomes the
-new reference. Messages before the first one seen are not counted as missed
-(the recorder may simply have started later); ``first`` tells where it began.
+restarted, duplicate, reordering), or any number from a publisher other than
+the previous message's (a restarted simulator is a new publisher), is counted
+in ``restarts`` and becomes the new reference: a restart is never a gap.
+Messages before the first one seen are not counted as missed (the recorder may
+simply have started later); ``first`` tells where it began. Silence is measured
+on a steady clock the caller passes in (seconds), from the last message or,
+before any, from when the topic was added.
 """
 
+import math
 from dataclasses import dataclass
 
 from .cdr import header_sequence
@@ -23,18 +28,29 @@ class TopicCounter:
     restarts: int = 0
     first: int = None
     last: int = None
+    since: float = math.nan       # s, steady: when the topic was added
+    last_seen: float = math.nan   # s, steady: when its last message came
+    source: object = None         # the publisher of the last message, when known
 
-    def update(self, sequence=None):
+    def update(self, sequence=None, now=math.nan, source=None):
         self.received += 1
+        self.last_seen = now
+        new_source = source is not None and self.source is not None and source != self.source
+        if source is not None:
+            self.source = source
         if sequence is None:
             return
         if self.last is None:
             self.first = sequence
+        elif new_source or sequence <= self.last:
+            self.restarts += 1
         elif sequence > self.last + 1:
             self.missed += sequence - self.last - 1
-        elif sequence <= self.last:
-            self.restarts += 1
         self.last = sequence
+
+    def silent_for(self, now):
+        """s since the last message (since the topic was added, before any); NaN if unknown."""
+        return now - (self.last_seen if self.received else self.since)
 
     def summary(self):
         text = f'received {self.received}'
@@ -44,54 +60,86 @@ class TopicCounter:
         return text
 
 
+def publisher_key(info):
+    """A hashable publisher identity from rclpy's MessageInfo dict (None if not given)."""
+    gid = info.get('publisher_gid') if isinstance(info, dict) else None
+    if isinstance(gid, dict):
+        gid = gid.get('data')
+    return bytes(gid) if gid is not None else None
+
+
 class Reception:
     """TopicCounters of the recorded topics; decodes the sequence of those whose schema
-    starts with Header + uint64 sequence (schema.has_header_sequence)."""
+    starts with Header + uint64 sequence (schema.has_header_sequence).
 
-    def __init__(self):
+    expected: topics that must not go silent for longer than stale_timeout s (0: never
+    checked); node: the node name that prefixes every diagnostic status name."""
+
+    def __init__(self, node='recorder', expected=(), stale_timeout=0.0, now=0.0):
         self.counters, self.types, self.with_sequence = {}, {}, set()
+        self.node, self.expected, self.stale_timeout = node, set(expected), stale_timeout
+        self.started = now
+        self.ignored = {}   # topic -> {type name: publishers of a type the recorder does not take}
 
-    def add_topic(self, topic, type_name, schema_text):
-        self.counters[topic], self.types[topic] = TopicCounter(), type_name
+    def add_topic(self, topic, type_name, schema_text, now=math.nan):
+        self.counters[topic], self.types[topic] = TopicCounter(since=now), type_name
         if has_header_sequence(schema_text):
             self.with_sequence.add(topic)
 
-    def update(self, topic, data):
+    def update(self, topic, data, now=math.nan, source=None):
         try:
             sequence = header_sequence(data) if topic in self.with_sequence else None
         except CdrError:
             sequence = None
-        self.counters[topic].update(sequence)
+        self.counters[topic].update(sequence, now, source)
 
-    def rows(self, pending, bag):
-        """diagnostic_rows of these counters and a BagWriter."""
-        done = None
-        if bag.finished and bag.error is None:
+    def ignore(self, topic, type_name, publishers):
+        """Note publishers of another type; True the first time this topic and type is seen."""
+        seen = self.ignored.setdefault(topic, {})
+        first = type_name not in seen
+        seen[type_name] = publishers
+        return first
+
+    def stale(self, topic, now):
+        """s the topic has been silent, if it is expected and over the timeout; else None."""
+        if not (self.stale_timeout > 0 and topic in self.expected):
+            return None
+        counter = self.counters.get(topic)
+        silent = counter.silent_for(now) if counter else now - self.started
+        return silent if silent > self.stale_timeout else None
+
+    def rows(self, pending, bag, now):
+        """(name, level, message, {key: value}) rows for /diagnostics: one per topic, one for
+        the bag. pending: topics without a publisher (of the expected type) yet."""
+        error, rows = bag.error, []
+        for topic in sorted(set(self.counters) | set(pending)):
+            c = self.counters.get(topic)
+            values = {'type': self.types.get(topic, ''), 'received': c.received if c else 0,
+                      'missed': c.missed if c else 0}
+            text = c.summary() if c else 'waiting for a publisher'
+            if c and c.last is not None:
+                values.update(first_sequence=c.first, last_sequence=c.last, restarts=c.restarts)
+            level = ERROR if error else (WARN if values['missed'] else OK)
+            ignored = self.ignored.get(topic, {})
+            if ignored:
+                values['ignored_publishers'] = sum(ignored.values())
+                values['ignored_types'] = ' '.join(sorted(ignored))
+                text += f'; ignoring {values["ignored_publishers"]} publisher(s) of ' + \
+                    ', '.join(sorted(ignored))
+                level = max(level, WARN)
+            silent = self.stale(topic, now)
+            if silent is not None:
+                values['silent_s'] = f'{silent:.1f}'
+                text = f'stale: silent for {silent:.1f} s (limit {self.stale_timeout:g} s); {text}'
+                level = max(level, WARN)
+            rows.append((f'{self.node}: {topic}', level, text, values))
+        bag_values = {'path': bag.path, 'current_file': bag.current_file or '',
+                      'bytes_written': bag.bytes_written}
+        text = f'recording, {bag.bytes_written} bytes written'
+        if bag.finished and error is None:
             meta = bag.metadata
-            done = (f'wrote {meta.message_count} messages to {bag.path} ({len(meta.files)} '
+            text = (f'wrote {meta.message_count} messages to {bag.path} ({len(meta.files)} '
                     f'file(s), {bag.bytes_written} bytes)')
-        return diagnostic_rows(self.counters, self.types, pending, bag.path, bag.current_file,
-                               bag.bytes_written, bag.error, done)
-
-
-def diagnostic_rows(counters, types, pending, bag_path, current_file, bytes_written, error=None,
-                    finished=None):
-    """(name, level, message, {key: value}) rows for /diagnostics: one per topic and one for
-    the bag. counters: topic -> TopicCounter (subscribed topics); pending: topics without
-    a publisher yet; finished: the bag row's text once the bag is closed."""
-    rows = []
-    for topic in sorted(counters):
-        c = counters[topic]
-        level = ERROR if error else (WARN if c.missed else OK)
-        values = {'type': types.get(topic, ''), 'received': c.received, 'missed': c.missed}
-        if c.last is not None:
-            values.update(first_sequence=c.first, last_sequence=c.last, restarts=c.restarts)
-        rows.append((f'recorder: {topic}', level, c.summary(), values))
-    for topic in sorted(pending):
-        rows.append((f'recorder: {topic}', OK, 'waiting for a publisher',
-                     {'received': 0, 'missed': 0}))
-    bag_values = {'path': bag_path, 'current_file': current_file or '',
-                  'bytes_written': bytes_written}
-    text = str(error) if error else finished or f'recording, {bytes_written} bytes written'
-    rows.append(('recorder: bag', ERROR if error else OK, text, bag_values))
-    return rows
+        rows.append((f'{self.node}: bag', ERROR if error else OK, str(error) if error else text,
+                     bag_values))
+        return rows

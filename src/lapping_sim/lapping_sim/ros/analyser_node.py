@@ -6,31 +6,41 @@ analysis uses and publishes a RegimeClassification on /lapping/regime
 are driven by the data's own simulated time, one every refresh_period of it,
 so a verdict depends only on the data: the same in lockstep, paused, at any
 real-time factor and in replay. Each change of regime is logged.
+
+Classification runs in a worker thread (lapping_sim.ros.watch): the executor
+only windows the chunks, so none is lost to a slow verdict; a verdict that
+cannot keep up is skipped and counted. An input silent for stale_timeout
+(steady clock) turns /diagnostics to WARN and replaces the latched verdict with
+an insufficient-data one; both recover when data comes again.
 """
 
+import functools
 import sys
-import time
 from dataclasses import fields
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection, RegimeClassification
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_msgs.msg import Header
 
 from . import qos as profiles
 from ..analysis.settings import REFRESH_PERIOD, AnalysisSettings
 from ..analysis.stream import Analyser
+from ..bag.stats import publisher_key
 from ..core.presets import DEFAULT_PRESET, load_preset
 from .messages import RigStream, verdict_values
 from .node_main import run
 from .rig_messages import to_time
+from .watch import (ClassifierWorker, InputWatch, classification_row, described,
+                    diagnostic_array, stale_verdict)
 
 
 HELP = """
 Parameters: preset, mesh_frequency (Hz), backlash (m), refresh_period (s of simulated
-time) and every field of lapping_sim.analysis.settings.AnalysisSettings.
-Subscribes lapping/force, lapping/deflection, lapping/poincare; publishes
-lapping/regime (latched) and /diagnostics."""
+time), every field of lapping_sim.analysis.settings.AnalysisSettings, stale_timeout,
+diagnostics_period, classify_delay (s). Subscribes lapping/force, lapping/deflection,
+lapping/poincare; publishes lapping/regime (latched) and /diagnostics."""
 
 
 class AnalyserNode(Node):
@@ -42,42 +52,83 @@ class AnalyserNode(Node):
         for f in fields(AnalysisSettings):
             if f.name != 'backlash':
                 overrides[f.name] = self.declare_parameter(f.name, f.default).value
-        self.stream = RigStream(Analyser(1.0 / mesh_frequency, AnalysisSettings().replace(**overrides)),
-                                self.declare_parameter('refresh_period', REFRESH_PERIOD).value)
-        self.last_regime = None
+        refresh_period = self.declare_parameter('refresh_period', REFRESH_PERIOD).value
+        # Back-pressure, staleness and reporting.
+        stale_timeout = self.declare_parameter('stale_timeout', 2.0, described(
+            's', 'steady-clock silence of an input topic after which /diagnostics says WARN and '
+            'an insufficient-data verdict replaces the latched one; 0: never', 0.0, 3600.0)).value
+        diagnostics_period = self.declare_parameter('diagnostics_period', 1.0, described(
+            's', 'steady-clock period of the /diagnostics report', 0.05, 60.0)).value
+        classify_delay = self.declare_parameter('classify_delay', 0.0, described(
+            's', 'test-only: a sleep added to every classification in the worker thread, '
+            'standing in for a slow machine; keep 0', 0.0, 60.0)).value
+
+        self.analyser = Analyser(1.0 / mesh_frequency, AnalysisSettings().replace(**overrides))
+        self.stream = RigStream(self.analyser, refresh_period, deferred=True)
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.last_regime = self.last_verdict = None
+        self.latched_is_current = False   # the latched verdict is on data, not a stale one
         self.regime_pub = self.create_publisher(RegimeClassification, 'lapping/regime', qos.REGIME)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
+        self.wake = self.create_guard_condition(self.publish_results)
+        self.worker = ClassifierWorker(self.analyser.evaluate, self.wake.trigger, classify_delay)
+        topics = []
         for kind, topic, handler in ((LappingForce, 'lapping/force', self.stream.force),
                                      (MeshDeflection, 'lapping/deflection', self.stream.deflection),
                                      (PoincareSection, 'lapping/poincare', self.stream.poincare)):
-            self.create_subscription(kind, topic, lambda m, h=handler: self.timed(h, m), qos.DATA)
+            topics.append(self.resolve_topic_name(topic))
+            self.create_subscription(kind, topic, functools.partial(
+                self.on_message, handler, topics[-1]), qos.DATA)
+        self.poincare_topic = topics[2]
+        self.inputs = InputWatch(topics, stale_timeout, self.now())
+        self.create_timer(diagnostics_period, self.publish_diagnostics, clock=self.steady)
+        self.create_timer(min(0.25, diagnostics_period), self.check_stale, clock=self.steady)
 
-    def timed(self, handler, message):
-        start = time.perf_counter()
-        verdict = handler(message)
-        if verdict is not None:
-            self.publish_verdict(verdict, time.perf_counter() - start)
+    def now(self):
+        return self.steady.now().nanoseconds * 1e-9
 
-    def publish_verdict(self, verdict, cost):
+    def on_message(self, handler, topic, message, info):
+        self.inputs.update(topic, message.sequence, self.now(), publisher_key(info))
+        snapshot = handler(message)
+        if snapshot is not None:
+            self.worker.submit(snapshot)
+
+    def publish_results(self):
+        while self.worker.results:
+            verdict, _ = self.worker.results.popleft()
+            self.publish_verdict(verdict)
+            self.latched_is_current = True
+
+    def publish_verdict(self, verdict):
         header = Header(stamp=to_time(verdict.end_time), frame_id='mesh')
         self.regime_pub.publish(RegimeClassification(header=header, **verdict_values(verdict)))
+        self.last_verdict = verdict
         if verdict.regime != self.last_regime:
             self.last_regime = verdict.regime
             self.get_logger().info(
                 f'regime: {verdict.regime_name} (period {verdict.period}, contact '
                 f'{verdict.contact_name}, T_a {verdict.ultrasonic_amplitude:g} N m, '
                 f'confidence {verdict.confidence:.2f}) at t = {verdict.end_time:.3f} s')
-        self.publish_diagnostics(verdict, cost)
 
-    def publish_diagnostics(self, verdict, cost):
-        values = {'regime': verdict.regime_name, 'evidence': verdict.evidence,
-                  'classify_ms': f'{1e3 * cost:.2f}', 'window_s': f'{verdict.window_length:.3f}',
-                  'strobes': str(verdict.strobes)}
-        status = DiagnosticStatus(level=DiagnosticStatus.OK, name='lapping_sim: analyser',
-                                  hardware_id='lapping_rig', message=verdict.regime_name,
-                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
-        self.diag_pub.publish(DiagnosticArray(header=Header(stamp=self.get_clock().now().to_msg()),
-                                              status=[status]))
+    def check_stale(self):
+        stale = self.inputs.stale(self.now())
+        if stale and self.latched_is_current:
+            self.latched_is_current = False
+            verdict = stale_verdict(stale, self.inputs.stale_timeout)
+            self.get_logger().warning(verdict.evidence)
+            self.publish_verdict(verdict)
+            self.publish_diagnostics()
+
+    def publish_diagnostics(self):
+        now, name = self.now(), self.get_name()
+        late = {self.poincare_topic: self.stream.late}
+        rows = [classification_row(name, self.worker, self.last_verdict, self.inputs.stale(now),
+                                   self.stream)] + self.inputs.rows(name, now, late)
+        self.diag_pub.publish(diagnostic_array(rows, self.get_clock().now().to_msg()))
+
+    def destroy_node(self):
+        self.worker.stop()
+        return super().destroy_node()
 
 
 def main(args=None):

@@ -7,22 +7,27 @@ Parameters (--ros-args -p NAME:=VALUE):
   max_bag_duration  split at this many seconds per file (0: never)
   compression       zstd (default) or none: MCAP chunk compression
   flush_period      s between chunk writes (1.0): a SIGKILL loses at most this much
+  stale_timeout     s of silence of an expected topic before its status turns WARN (2.0)
+  expected_topics   topics that must not go silent (default the three data topics)
 
 Topics are subscribed once published, with the publishers' reliability and durability, and
-written as received (log time: when taken; publish time: the source timestamp). Sequence gaps go to /diagnostics (1 Hz) and stdout at exit. SIGINT or
-SIGTERM finish the bag; `lapping-bag recover` repairs the bag of a killed recorder.
+written as received (log time: when taken; publish time: the source timestamp). On the
+rig's own topics only the rig's type is recorded; a publisher of another type is warned
+about once and counted. Sequence gaps, restarts and silence go to /diagnostics (1 Hz),
+counts to stdout at exit. SIGINT or SIGTERM finish the bag; `lapping-bag recover` repairs
+the bag of a killed recorder.
 """
 
 import argparse
 import functools
-import importlib
 import sys
 import time
 from datetime import datetime
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import ParameterDescriptor
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -30,13 +35,13 @@ from rclpy.utilities import remove_ros_args
 
 from ..bag import BagError, BagWriter, BagWriteError
 from ..bag.qos import offered, request_policies
-from ..bag.schema import split_type
-from ..bag.stats import Reception
+from ..bag.stats import Reception, publisher_key
+from .watch import (DATA_TOPICS, EXPECTED_TYPES, choose_publishers, described, diagnostic_array,
+                    message_class)
 
-DEFAULT_TOPICS = ['/lapping/force', '/lapping/deflection', '/lapping/poincare', '/lapping/regime',
-                  '/lapping/ultrasonic_amplitude', '/clock', '/diagnostics']
+DEFAULT_TOPICS = list(EXPECTED_TYPES)
 DEPTH = 1000            # subscription history: a burst the callbacks fall behind on is kept
-DISCOVERY_PERIOD = 0.5  # s between looks for publishers of the topics not yet subscribed
+DISCOVERY_PERIOD = 0.5  # s between looks at the publishers of every topic
 
 
 class Recorder(Node):
@@ -46,33 +51,46 @@ class Recorder(Node):
         p = {name: self.declare_parameter(name, default, anytype).value for name, default in (
             ('topics', DEFAULT_TOPICS), ('output', ''), ('max_bag_size', 0),
             ('max_bag_duration', 0.0), ('compression', 'zstd'), ('flush_period', 1.0))}
+        # Staleness.
+        stale_timeout = self.declare_parameter('stale_timeout', 2.0, described(
+            's', 'steady-clock silence of an expected topic after which its /diagnostics status '
+            'says WARN; 0: never', 0.0, 3600.0)).value
+        expected = self.declare_parameter('expected_topics', list(DATA_TOPICS), ParameterDescriptor(
+            description='topics that must not go silent for longer than stale_timeout')).value
         if not float(p['flush_period']) > 0:
             raise ValueError(f'flush_period {p["flush_period"]}: must be > 0 s')
         output = str(p['output']) or datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
         self.bag = BagWriter(output, max_bag_size=int(p['max_bag_size']),
                              max_bag_duration=float(p['max_bag_duration']),
                              compression=str(p['compression'])).start()
-        self.pending = set(p['topics'])
-        self.reception = Reception()
+        self.topics, self.pending = set(p['topics']), set(p['topics'])
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.reception = Reception(self.get_name(), expected, stale_timeout, self.now())
         self.diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_timer(DISCOVERY_PERIOD, self.discover)
-        self.create_timer(float(p['flush_period']), self.bag.flush)
-        self.create_timer(1.0, self.publish_diagnostics)
+        self.create_timer(DISCOVERY_PERIOD, self.discover, clock=self.steady)
+        self.create_timer(float(p['flush_period']), self.bag.flush, clock=self.steady)
+        self.create_timer(1.0, self.publish_diagnostics, clock=self.steady)
         self.discover()
 
+    def now(self):
+        return self.steady.now().nanoseconds * 1e-9
+
     def discover(self):
-        for topic in sorted(self.pending):
-            infos = self.get_publishers_info_by_topic(topic)
-            if infos:
-                self.subscribe(topic, infos)
+        for topic in sorted(self.topics):
+            taken, others = choose_publishers(topic, self.get_publishers_info_by_topic(topic))
+            for type_name, count in others.items():
+                if self.reception.ignore(topic, type_name, count):   # warn once per type
+                    self.get_logger().warning(f'{topic}: ignoring {count} publisher(s) of '
+                                              f'{type_name}, not the type recorded there')
+            if taken and topic in self.pending:
+                self.subscribe(topic, taken)
 
     def subscribe(self, topic, infos):
         self.pending.discard(topic)
         type_name, profiles, type_hash = offered(infos)
         try:
             self.bag.register(topic, type_name, qos=profiles, type_hash=type_hash)
-            package, name = split_type(type_name)
-            msg_class = getattr(importlib.import_module(f'{package}.msg'), name)
+            msg_class = message_class(type_name)
         except (BagError, ImportError, AttributeError, ValueError) as exc:
             if isinstance(exc, BagWriteError):
                 raise
@@ -80,7 +98,7 @@ class Recorder(Node):
         reliability, durability = request_policies(profiles)
         qos = QoSProfile(depth=DEPTH, reliability=ReliabilityPolicy[reliability.upper()],
                          durability=DurabilityPolicy[durability.upper()])
-        self.reception.add_topic(topic, type_name, self.bag.topics[topic].schema_text)
+        self.reception.add_topic(topic, type_name, self.bag.topics[topic].schema_text, self.now())
         self.create_subscription(msg_class, topic, functools.partial(self.on_message, topic), qos,
                                  raw=True)
         self.get_logger().info(f'recording {topic} ({type_name}, {reliability}, {durability})')
@@ -91,18 +109,13 @@ class Recorder(Node):
         now = time.time_ns()
         self.bag.add(topic, data, now, info['source_timestamp'] or now,
                      info.get('publication_sequence_number') or 0)
-        self.reception.update(topic, data)
+        self.reception.update(topic, data, self.now(), publisher_key(info))
 
     def rows(self):
-        return self.reception.rows(self.pending, self.bag)
+        return self.reception.rows(self.pending, self.bag, self.now())
 
     def publish_diagnostics(self):
-        msg = DiagnosticArray(status=[DiagnosticStatus(
-            level=bytes([level]), name=name, message=text, hardware_id='lapping_sim',
-            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
-            for name, level, text, values in self.rows()])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self.diagnostics.publish(msg)
+        self.diagnostics.publish(diagnostic_array(self.rows(), self.get_clock().now().to_msg()))
 
     def close(self):
         """Finish the bag and print what was received and missed per topic."""

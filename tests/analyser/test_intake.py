@@ -1,0 +1,141 @@
+"""The analyser's intake without middleware: deferred verdicts equal immediate ones, the
+worker skips and counts, the pairer and the stream stay bounded, silence is noticed."""
+
+import math
+import threading
+import time
+from dataclasses import astuple
+from types import SimpleNamespace
+
+import pytest
+
+from lapping_sim.analysis.settings import AnalysisSettings
+from lapping_sim.analysis.stream import Analyser
+from lapping_sim.control.offline import chunk_messages
+from lapping_sim.core.presets import load_preset
+from lapping_sim.core.rig import LappingRig
+from lapping_sim.ros.messages import RigStream, SequencePairer
+from lapping_sim.ros.watch import ClassifierWorker, InputWatch, classification_row, stale_verdict
+
+
+def same(a, b):
+    """Verdicts equal field by field, NaN equal to NaN."""
+    return all((isinstance(x, float) and math.isnan(x) and math.isnan(y)) or x == y
+               for x, y in zip(astuple(a), astuple(b)))
+
+
+@pytest.fixture(scope='module')
+def messages():
+    """The simulator node's messages for 1.2 s at 0 N m and 1.2 s at 10 N m, in its order."""
+    rig = LappingRig(load_preset('paper-regimes'))
+    decimation, out, strobes = rig.decimation_for(100_000.0), [], 0
+    for sequence in range(1, 241):
+        rig.amplitude = 0.0 if sequence <= 120 else 10.0
+        c = rig.advance(rig.steps_for(0.01), decimation)
+        force, deflection = chunk_messages(rig, c, sequence, decimation * rig.grid.step_seconds)
+        out += [('force', force), ('deflection', deflection)]
+        if len(c.strobe_time):
+            strobes += 1
+            out.append(('poincare', SimpleNamespace(
+                sequence=strobes, strobe_period=rig.derived.strobe_period,
+                first_strobe_time=float(c.strobe_time[0]), x=c.strobe_x, x_dot=c.strobe_x_dot)))
+    return out
+
+
+def stream(deferred=False):
+    preset = load_preset('paper-regimes')
+    return RigStream(Analyser(1.0 / preset.mesh_frequency, AnalysisSettings(
+        backlash=preset.backlash)), 0.5, deferred=deferred)
+
+
+def test_snapshots_evaluated_later_give_the_verdicts_taken_at_once(messages):
+    now, later = stream(), stream(deferred=True)
+    immediate = [v for kind, m in messages if (v := getattr(now, kind)(m)) is not None]
+    snapshots = [s for kind, m in messages if (s := getattr(later, kind)(m)) is not None]
+    # evaluated only after every chunk is in: the window has moved on meanwhile
+    deferred = [later.analyser.evaluate(s) for s in snapshots]
+    assert len(immediate) == len(deferred) == 4
+    assert all(same(a, b) for a, b in zip(immediate, deferred))
+    assert [v.regime_name for v in immediate][-1] != 'insufficient data'
+
+
+def test_a_busy_worker_skips_and_counts_verdicts_never_chunks(messages):
+    s = stream(deferred=True)
+    started, results = threading.Event(), []
+    worker = ClassifierWorker(s.analyser.evaluate, started.set, extra_delay=0.3)
+    try:
+        for kind, m in messages:
+            snapshot = getattr(s, kind)(m)
+            if snapshot is not None:
+                worker.submit(snapshot)
+                results.append(snapshot)
+        deadline = time.monotonic() + 30
+        while worker.classified + worker.skipped < worker.submitted and time.monotonic() < deadline:
+            time.sleep(0.05)
+    finally:
+        worker.stop()
+    assert worker.submitted == len(results) == 4
+    assert worker.skipped >= 1                      # the snapshots came faster than 0.3 s
+    assert worker.classified + worker.skipped == worker.submitted
+    assert len(worker.results) == worker.classified
+    last, _ = worker.results[-1]                    # the newest snapshot is never the one skipped
+    assert same(last, s.analyser.evaluate(results[-1]))
+    assert worker.max_cost >= 0.3
+    name, level, text, values = classification_row('analyser', worker, last, {}, s)
+    assert name == 'analyser: classification' and level == 1 and 'skipped' in text
+    assert values['verdicts_skipped'] == str(worker.skipped)
+    assert classification_row('analyser', worker, last, {}, s)[1] == 0   # WARN only when new
+
+
+def test_late_strobes_are_counted(messages):
+    s = stream()
+    held = [m for kind, m in messages if kind == 'poincare'][60:80]    # 0.6 .. 0.8 s of strobes
+    held_ids = {id(m) for m in held}
+    for kind, m in messages:
+        if id(m) not in held_ids:
+            getattr(s, kind)(m)
+    for m in held:          # after the 0.5 s .. 2 s verdicts were taken without them
+        s.poincare(m)
+    assert s.late == len(held)
+
+
+def test_pending_chunks_are_bounded_when_one_stream_stops(messages):
+    s = stream()
+    s.max_pending = 50
+    strobes = [m for kind, m in messages if kind == 'poincare']
+    for m in strobes:       # no samples at all: nothing makes a verdict due
+        assert s.poincare(m) is None
+    assert len(s._pending) == 50 and s.overflow == len(strobes) - 50
+
+
+def test_the_pairer_is_bounded_and_a_restarted_publisher_is_a_restart():
+    pairer = SequencePairer(capacity=4)
+    msg = lambda n: SimpleNamespace(sequence=n)
+    for n in range(100, 110):           # deflections lost: forces wait, the oldest go
+        assert pairer.add_force(msg(n)) is None
+    assert len(pairer._force) == 4 and pairer.unpaired == 6
+    pairer.add_force(msg(1))             # a new simulator counts from 1 again
+    assert pairer.restarts == 1 and set(pairer._force) == {1} and pairer.unpaired == 10
+
+
+def test_silence_is_noticed_and_recovers():
+    watch = InputWatch(['/lapping/force'], stale_timeout=2.0, now=100.0)
+    assert watch.stale(101.0) == {}
+    assert watch.rows('analyser', 101.0, {})[0][2] == 'waiting for data'
+    assert set(watch.stale(102.5)) == {'/lapping/force'}      # nothing since start
+    watch.update('/lapping/force', 1, 103.0, source=b'a')
+    watch.update('/lapping/force', 2, 103.1, source=b'a')
+    assert watch.stale(104.0) == {}
+    name, level, text, values = watch.rows('analyser', 106.0, {'/lapping/force': 3})[0]
+    assert name == 'analyser: /lapping/force' and level == 1 and text.startswith('stale')
+    watch.update('/lapping/force', 1, 107.0, source=b'b')     # a restarted publisher
+    name, level, text, values = watch.rows('analyser', 107.1, {})[0]
+    assert level == 0 and values['restarts'] == 1 and values['dropped'] == 0
+    verdict = stale_verdict({'/lapping/force': 2.5}, 2.0)
+    assert verdict.regime_name == 'insufficient data' and 'stale' in verdict.evidence
+    assert math.isnan(verdict.end_time)
+
+
+def test_no_silence_check_when_the_timeout_is_zero():
+    watch = InputWatch(['/lapping/force'], stale_timeout=0.0, now=0.0)
+    assert watch.stale(1e6) == {}
