@@ -24,7 +24,8 @@ def find_executable(package, executable):
 # running at the same time never see each other's nodes. Fast DDS allows 0-232;
 # 201-232 stay free for the benchmarks.
 DOMAIN_RANGES = {'node': (1, 40), 'analyser': (41, 60), 'bag': (61, 100),
-                 'controller': (101, 120), 'rig': (121, 140), 'rig_interrupted': (141, 160)}
+                 'controller': (101, 120), 'rig': (121, 140), 'rig_interrupted': (141, 160),
+                 'soak': (161, 170), 'analyser_faults': (171, 180)}
 
 
 

@@ -20,7 +20,7 @@ from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection, Regi
 import rclpy
 from rclpy.qos import ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, String
 
 from lapping_sim.ros.qos import CLOCK, COMMAND, DATA, REGIME as LATCHED
 
@@ -30,6 +30,8 @@ TOPICS = {   # short name: (topic, type, qos, waits for a subscriber)
     'poincare': ('/lapping/poincare', PoincareSection, DATA, True),
     'clock': ('/clock', Clock, CLOCK, False),
     'amplitude': ('/lapping/ultrasonic_amplitude', Float64, COMMAND, False),
+    # a publisher of the wrong type on the rig's command topic
+    'amplitude_string': ('/lapping/ultrasonic_amplitude', String, COMMAND, False),
     'regime': ('/lapping/regime', RegimeClassification, LATCHED, False),
 }
 
@@ -53,6 +55,8 @@ def make_message(kind, sequence, now_ns, samples, frame_id):
         return m
     elif kind == 'amplitude':
         return Float64(data=float(sequence))
+    elif kind == 'amplitude_string':
+        return String(data=f'not a command {sequence}')
     else:
         m = RegimeClassification(regime=RegimeClassification.REGIME_CHAOTIC,
                                  regime_name='chaotic', evidence='test publisher')

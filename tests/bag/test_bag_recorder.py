@@ -237,3 +237,39 @@ def test_full_disk_stops_with_a_clear_error_and_keeps_the_data(tmp_path):
     assert out.returncode == 0, out.stderr
     got = sequences(read_rosbags(bag_dir)[0]['/lapping/force'])
     assert len(got) > 20 and got == list(range(1, len(got) + 1))
+
+
+def test_the_rig_type_is_recorded_whoever_publishes_first(tmp_path):
+    """A std_msgs/String publisher on the command topic before the recorder starts: the
+    recorder warns once, counts it, and records the Float64 commands."""
+    impostor = start_publisher(tmp_path, '--rate', '50', '--forever', '--topics',
+                               'amplitude_string', name='impostor')
+    bag_dir, recorder = str(tmp_path / 'typed'), None
+    try:
+        assert impostor.wait_for_output('publisher: publishing', 60, stream='stdout')
+        recorder = start_recorder(tmp_path, bag_dir)
+        assert recorder.wait_for_output('ignoring 1 publisher(s) of std_msgs/msg/String', 60)
+        commands = start_publisher(tmp_path, '--rate', '100', '--count', '200',
+                                   '--topics', 'force,amplitude', name='commands')
+        assert commands.wait(120) == 0, commands.stderr()
+        published = published_counts(commands)
+        time.sleep(1.0)
+        assert recorder.stop() == 0, recorder.stderr()
+    finally:
+        impostor.stop()
+        if recorder is not None:
+            recorder.close()
+    err = recorder.stderr()
+    assert err.count('ignoring') == 1, err                      # warned once
+    assert ('/lapping/ultrasonic_amplitude: received 200; ignoring 1 publisher(s) of '
+            'std_msgs/msg/String') in recorder.stdout()
+    assert published['/lapping/ultrasonic_amplitude'] == 200
+    by_topic, connections = read_rosbags(bag_dir)
+    assert connections['/lapping/ultrasonic_amplitude'].msgtype == 'std_msgs/msg/Float64'
+    assert [m.data for _, m in by_topic['/lapping/ultrasonic_amplitude']] == \
+        [float(n) for n in range(1, 201)]
+    decoded, _, _ = read_mcap(os.path.join(bag_dir, 'typed_0.mcap'))
+    assert len(decoded['/lapping/ultrasonic_amplitude']) == 200
+    topics = {t['topic_metadata']['name']: t['topic_metadata']['type']
+              for t in load_yaml(bag_dir)['topics_with_message_count']}
+    assert topics['/lapping/ultrasonic_amplitude'] == 'std_msgs/msg/Float64'

@@ -32,8 +32,8 @@ from ..core.presets import DEFAULT_PRESET, load_preset
 from .messages import RigStream, verdict_values
 from .node_main import run
 from .rig_messages import to_time
-from .watch import (ClassifierWorker, InputWatch, classification_row, described,
-                    diagnostic_array, stale_verdict)
+from .watch import (ClassifierWorker, InputWatch, bound_native_heap, classification_row,
+                    described, diagnostic_array, stale_verdict)
 
 
 HELP = """
@@ -46,6 +46,7 @@ lapping/poincare; publishes lapping/regime (latched) and /diagnostics."""
 class AnalyserNode(Node):
     def __init__(self, qos=profiles):
         super().__init__('analyser')
+        bound_native_heap()
         rig = load_preset(self.declare_parameter('preset', DEFAULT_PRESET).value)
         mesh_frequency = self.declare_parameter('mesh_frequency', rig.mesh_frequency).value
         overrides = {'backlash': self.declare_parameter('backlash', rig.backlash).value}

@@ -7,15 +7,14 @@ Parameters (--ros-args -p NAME:=VALUE):
   max_bag_duration  split at this many seconds per file (0: never)
   compression       zstd (default) or none: MCAP chunk compression
   flush_period      s between chunk writes (1.0): a SIGKILL loses at most this much
-  stale_timeout     s of silence of an expected topic before its status turns WARN (2.0)
-  expected_topics   topics that must not go silent (default the three data topics)
+  stale_timeout     s an expected_topics topic (the data topics) may be silent (2.0)
+  expected_topics   topics whose silence turns their /diagnostics status WARN
 
-Topics are subscribed once published, with the publishers' reliability and durability, and
-written as received (log time: when taken; publish time: the source timestamp). On the
-rig's own topics only the rig's type is recorded; a publisher of another type is warned
-about once and counted. Sequence gaps, restarts and silence go to /diagnostics (1 Hz),
-counts to stdout at exit. SIGINT or SIGTERM finish the bag; `lapping-bag recover` repairs
-the bag of a killed recorder.
+Topics are subscribed once published, with the publishers' QoS, and written as received.
+On the rig's own topics only the rig's type is recorded; a publisher of another type is
+warned about once and counted. Gaps, restarts and silence go to /diagnostics (1 Hz) and
+stdout at exit. SIGINT or SIGTERM finish the bag; `lapping-bag recover` repairs the bag
+of a killed recorder.
 """
 
 import argparse
@@ -36,10 +35,9 @@ from rclpy.utilities import remove_ros_args
 from ..bag import BagError, BagWriter, BagWriteError
 from ..bag.qos import offered, request_policies
 from ..bag.stats import Reception, publisher_key
-from .watch import (DATA_TOPICS, EXPECTED_TYPES, choose_publishers, described, diagnostic_array,
-                    message_class)
+from .watch import (DATA_TOPICS, EXPECTED_TYPES, bound_native_heap, described, diagnostic_array,
+                    message_class, take_publishers)
 
-DEFAULT_TOPICS = list(EXPECTED_TYPES)
 DEPTH = 1000            # subscription history: a burst the callbacks fall behind on is kept
 DISCOVERY_PERIOD = 0.5  # s between looks at the publishers of every topic
 
@@ -47,9 +45,10 @@ DISCOVERY_PERIOD = 0.5  # s between looks at the publishers of every topic
 class Recorder(Node):
     def __init__(self):
         super().__init__('recorder')
+        bound_native_heap()
         anytype = ParameterDescriptor(dynamic_typing=True)
         p = {name: self.declare_parameter(name, default, anytype).value for name, default in (
-            ('topics', DEFAULT_TOPICS), ('output', ''), ('max_bag_size', 0),
+            ('topics', list(EXPECTED_TYPES)), ('output', ''), ('max_bag_size', 0),
             ('max_bag_duration', 0.0), ('compression', 'zstd'), ('flush_period', 1.0))}
         # Staleness.
         stale_timeout = self.declare_parameter('stale_timeout', 2.0, described(
@@ -69,7 +68,8 @@ class Recorder(Node):
         self.diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_timer(DISCOVERY_PERIOD, self.discover, clock=self.steady)
         self.create_timer(float(p['flush_period']), self.bag.flush, clock=self.steady)
-        self.create_timer(1.0, self.publish_diagnostics, clock=self.steady)
+        self.create_timer(1.0, lambda: self.diagnostics.publish(diagnostic_array(
+            self.rows(), self.get_clock().now().to_msg())), clock=self.steady)
         self.discover()
 
     def now(self):
@@ -77,11 +77,10 @@ class Recorder(Node):
 
     def discover(self):
         for topic in sorted(self.topics):
-            taken, others = choose_publishers(topic, self.get_publishers_info_by_topic(topic))
-            for type_name, count in others.items():
-                if self.reception.ignore(topic, type_name, count):   # warn once per type
-                    self.get_logger().warning(f'{topic}: ignoring {count} publisher(s) of '
-                                              f'{type_name}, not the type recorded there')
+            taken, warnings = take_publishers(self.reception, topic,
+                                              self.get_publishers_info_by_topic(topic))
+            for text in warnings:
+                self.get_logger().warning(text)
             if taken and topic in self.pending:
                 self.subscribe(topic, taken)
 
@@ -114,9 +113,6 @@ class Recorder(Node):
     def rows(self):
         return self.reception.rows(self.pending, self.bag, self.now())
 
-    def publish_diagnostics(self):
-        self.diagnostics.publish(diagnostic_array(self.rows(), self.get_clock().now().to_msg()))
-
     def close(self):
         """Finish the bag and print what was received and missed per topic."""
         try:
@@ -131,7 +127,7 @@ def main(args=None):
                             '[--ros-args -p NAME:=VALUE ...]', formatter_class=argparse.
                             RawDescriptionHelpFormatter).parse_args(remove_ros_args(argv)[1:])
     rclpy.init(args=argv)
-    node, failure = None, None
+    node = failure = None
     try:
         node = Recorder()
         rclpy.spin(node)
@@ -141,8 +137,7 @@ def main(args=None):
         failure = exc
     finally:
         try:
-            if node is not None:
-                node.close()
+            node and node.close()
         except BagError as exc:
             failure = failure or exc
         rclpy.try_shutdown()

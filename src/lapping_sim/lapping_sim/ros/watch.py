@@ -13,6 +13,8 @@ analysis gives at the same boundary.
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import importlib
 import math
 import threading
@@ -41,6 +43,23 @@ EXPECTED_TYPES = {
 }
 DATA_TOPICS = ('/lapping/force', '/lapping/deflection', '/lapping/poincare')
 HARDWARE_ID = 'lapping_rig'   # every node of the rig reports under this hardware_id
+
+
+# glibc malloc: blocks from MMAP_THRESHOLD bytes up are mapped and unmapped on their own;
+# at most ARENA_MAX heaps. By default glibc raises the threshold each time a mapped block is
+# freed, after which the window's and the classifier's arrays (about 1 MB each, allocated
+# and freed twice a second) come from heaps whose freed space is not returned: the
+# analyser's resident memory then rose by about 1 MB a minute in the soak.
+MALLOC_SETTINGS = ((-3, 128 * 1024), (-8, 2))   # (M_MMAP_THRESHOLD, bytes), (M_ARENA_MAX, n)
+
+
+def bound_native_heap() -> bool:
+    """Apply MALLOC_SETTINGS to this process (glibc only); False where it cannot."""
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library('c') or 'libc.so.6')
+        return all(libc.mallopt(option, value) == 1 for option, value in MALLOC_SETTINGS)
+    except (OSError, AttributeError):
+        return False
 
 
 def described(unit: str, description: str, low: float, high: float) -> ParameterDescriptor:
@@ -75,6 +94,15 @@ def choose_publishers(topic: str, infos: list) -> tuple[list, dict[str, int]]:
         if info.topic_type != wanted:
             others[info.topic_type] = others.get(info.topic_type, 0) + 1
     return taken, others
+
+
+def take_publishers(reception: Any, topic: str, infos: list) -> tuple[list, list[str]]:
+    """choose_publishers, with the others noted in a bag.stats.Reception: (the publishers to
+    record, a warning for each type of the others not seen before on this topic)."""
+    taken, others = choose_publishers(topic, infos)
+    return taken, [f'{topic}: ignoring {count} publisher(s) of {type_name}, not the type '
+                   f'recorded there' for type_name, count in others.items()
+                   if reception.ignore(topic, type_name, count)]
 
 
 class ClassifierWorker:

@@ -1,0 +1,213 @@
+"""Soak the whole rig: simulator, analyser, recorder and scenario player at real-time factor 1.
+
+    python -m lapping_sim.ros.soak --minutes 10
+
+T_a cycles through 0, 10 and 16.5 N m, each held --step-seconds (20) of simulated time.
+The processes start as lapping-rig starts them (lapping_sim.ros.processes, the simulator
+held in lockstep until the recorder and analyser listen). Every --sample-period wall
+seconds the RSS and CPU of each node are read from /proc, and the real-time factor from
+the simulator's /diagnostics. At the end the bag's data topics are read back with rosbags
+and their sequence numbers audited, and the analyser's own counts are taken from its last
+/diagnostics. Memory growth after --warmup s: the median RSS over the last amplitude cycle
+less the median over the first cycle after the warm-up (see Usage.growth). The last line:
+
+    soak_lost=<data messages missing from the bag> rss_growth_mb_max=<MB, worst node>
+    rtf_median=<achieved real-time factor> analyser_dropped=<chunks> verdicts_skipped=<n>
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import statistics
+import sys
+import time
+from dataclasses import dataclass, field
+from datetime import datetime
+from pathlib import Path
+
+AMPLITUDES = (0.0, 10.0, 16.5)
+NODES = ('simulator', 'analyser', 'recorder', 'scenario_player')
+PAGE = os.sysconf('SC_PAGE_SIZE')
+TICKS = os.sysconf('SC_CLK_TCK')
+
+
+@dataclass
+class Usage:
+    """RSS (MB) and CPU (% of one core) samples of one process, from /proc."""
+
+    pid: int
+    times: list[float] = field(default_factory=list)      # s, monotonic
+    rss_mb: list[float] = field(default_factory=list)
+    cpu_percent: list[float] = field(default_factory=list)
+    _last: tuple[float, float] | None = None
+
+    def sample(self, now: float) -> bool:
+        try:
+            rss_pages = int(Path(f'/proc/{self.pid}/statm').read_text().split()[1])
+            stat = Path(f'/proc/{self.pid}/stat').read_text().rsplit(')', 1)[1].split()
+        except (OSError, IndexError, ValueError):
+            return False
+        cpu = (int(stat[11]) + int(stat[12])) / TICKS     # utime + stime, s
+        if self._last is not None:
+            self.cpu_percent.append(100.0 * (cpu - self._last[1]) / max(now - self._last[0], 1e-9))
+        self._last = (now, cpu)
+        self.times.append(now)
+        self.rss_mb.append(rss_pages * PAGE / 2**20)
+        return True
+
+    def growth(self, start: float, window: float) -> float:
+        """MB: the median RSS over the last window s, less the median over the first window s
+        from start. Medians over whole amplitude cycles: a classification's temporary arrays
+        (up to 20 MB, freed at once) are not growth, a level that keeps rising is."""
+        first = [r for t, r in zip(self.times, self.rss_mb) if start <= t < start + window]
+        last = [r for t, r in zip(self.times, self.rss_mb) if t > self.times[-1] - window]
+        return statistics.median(last) - statistics.median(first) if first else math.nan
+
+
+def audit(bag: Path, topics: tuple[str, ...]) -> dict[str, dict]:
+    """Per data topic: messages, first and last sequence, and how many numbers are missing
+    from 1 to the last one (before the first one included: the bag must begin at 1)."""
+    from .replay import read_messages
+    seen: dict[str, list[int]] = {t: [] for t in topics}
+    for topic, _, message in read_messages(bag, set(topics)):
+        seen[topic].append(int(message.sequence))
+    report = {}
+    for topic, numbers in seen.items():
+        last = max(numbers, default=0)
+        report[topic] = {'messages': len(numbers), 'first': min(numbers, default=0), 'last': last,
+                         'missing': last - len(set(numbers)),
+                         'out_of_order': sum(b <= a for a, b in zip(numbers, numbers[1:]))}
+    return report
+
+
+def schedule_file(path: Path, minutes: float, step_seconds: float) -> float:
+    """Write the cycling schedule (enough steps for the soak); its duration in s."""
+    steps = max(3, math.ceil(minutes * 60.0 / step_seconds))
+    path.write_text(json.dumps({'steps': [
+        {'amplitude': AMPLITUDES[i % len(AMPLITUDES)], 'duration': step_seconds}
+        for i in range(steps)]}))
+    return steps * step_seconds
+
+
+def run(args: argparse.Namespace) -> int:
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from ..cli.rig import DATA_TOPICS, MATCH_GRACE, START_TIMEOUT, Monitor
+    from .processes import ProcessGroup
+
+    class _QuietMonitor(Monitor):
+        def on_verdict(self, verdict):   # lapping-rig's monitor, without a line per verdict
+            pass
+
+    output = Path(args.output or Path('output') / datetime.now().strftime('soak_%Y%m%d_%H%M%S'))
+    output.mkdir(parents=True, exist_ok=True)
+    duration = schedule_file(output / 'schedule.yaml', args.minutes, args.step_seconds)
+    processes, monitor = ProcessGroup(output / 'logs'), _QuietMonitor()
+    diagnostics: dict[str, dict[str, str]] = {}
+    monitor.node.create_subscription(DiagnosticArray, '/diagnostics', lambda m: diagnostics.update(
+        {s.name: {kv.key: kv.value for kv in s.values} for s in m.status}), 10)
+    usage: dict[str, Usage] = {}
+    rtf: list[float] = []
+    try:
+        processes.start('simulator', 'simulator', '-p', 'lockstep:=true',
+                        '-p', 'real_time_factor:=1.0')
+        processes.start('analyser', 'analyser')
+        processes.start('recorder', 'recorder', '-p', f'output:={output / "bag"}')
+        monitor.wait_for(lambda: all(monitor.node.count_subscribers(t) >= 2 for t in DATA_TOPICS),
+                         START_TIMEOUT, 'recorder and analyser subscribing', processes)
+        monitor.spin(MATCH_GRACE)
+        processes.start('scenario_player', 'scenario_player',
+                        '-p', f'schedule:={output / "schedule.yaml"}')
+        monitor.wait_for(lambda: monitor.node.count_publishers('/lapping/ultrasonic_amplitude') >= 1,
+                         START_TIMEOUT, 'scenario player starting', processes)
+        monitor.set_parameter('/simulator', 'lockstep', False)
+        started = time.monotonic()
+        usage = {name: Usage(processes.processes[name].pid) for name in NODES}
+        print(f'soak: {duration:g} s of simulated time, T_a {"/".join(map(str, AMPLITUDES))} N m '
+              f'every {args.step_seconds:g} s; output {output}', flush=True)
+        next_sample = started
+        while processes.processes['scenario_player'].poll() is None:
+            if processes.failed() or time.monotonic() > started + duration + args.timeout:
+                raise RuntimeError(f'soak stopped early: failed {processes.failed() or "none"}, '
+                                   f'logs in {processes.log_dir}')
+            monitor.spin(0.2)
+            now = time.monotonic()
+            if now >= next_sample:
+                next_sample += args.sample_period
+                for u in usage.values():
+                    u.sample(now)
+                window = diagnostics.get('simulator: rig', {}).get('real_time_factor_window')
+                if window is not None and now - started > args.sample_period:
+                    rtf.append(float(window))
+                line = ' '.join(f'{n}={u.rss_mb[-1]:.1f}MB/{(u.cpu_percent or [0])[-1]:.0f}%'
+                                for n, u in usage.items() if u.rss_mb)
+                print(f'  t = {now - started:6.0f} s  {line}', flush=True)
+        monitor.spin(1.0)   # the last chunks and reports arrive
+        analyser = {name: values for name, values in diagnostics.items()
+                    if name.startswith('analyser: ')}
+    finally:
+        codes = processes.stop_all()
+        monitor.close()
+    print('processes stopped: ' + ', '.join(f'{n} ({c})' for n, c in codes.items()), flush=True)
+    bag = audit(output / 'bag', DATA_TOPICS)
+    warm, cycle = started + args.warmup, len(AMPLITUDES) * args.step_seconds   # wall s at 1x
+    growth = {n: u.growth(warm, cycle) for n, u in usage.items()}
+    for name, u in usage.items():
+        cpu = statistics.mean(u.cpu_percent) if u.cpu_percent else math.nan
+        print(f'{name}: RSS {u.rss_mb[0]:.1f} -> {u.rss_mb[-1]:.1f} MB (max {max(u.rss_mb):.1f}), '
+              f'growth after warm-up {growth[name]:.2f} MB, CPU mean {cpu:.1f} % of one core')
+    for topic, row in bag.items():
+        print(f'bag {topic}: {row}')
+    for name, values in sorted(analyser.items()):
+        print(f'{name}: {json.dumps(values)}')
+    lost = sum(row['missing'] + row['out_of_order'] for row in bag.values())
+    dropped = sum(int(v.get('dropped', 0)) for v in analyser.values())
+    skipped = int(analyser.get('analyser: classification', {}).get('verdicts_skipped', -1))
+    summary = {'soak_lost': lost, 'rss_growth_mb_max': round(max(growth.values()), 2),
+               'rtf_median': round(statistics.median(rtf), 3) if rtf else math.nan,
+               'analyser_dropped': dropped, 'verdicts_skipped': skipped}
+    (output / 'soak.json').write_text(json.dumps({
+        'summary': summary, 'growth_mb': growth, 'bag': bag, 'analyser': analyser,
+        'usage': {n: {'rss_mb': u.rss_mb, 'cpu_percent': u.cpu_percent}
+                  for n, u in usage.items()}}, indent=1))
+    print(' '.join(f'{k}={v}' for k, v in summary.items()), flush=True)
+    return 0 if all(c == 0 for c in codes.values()) else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='python -m lapping_sim.ros.soak', description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--minutes', type=float, default=10.0, help='simulated minutes (default 10)')
+    parser.add_argument('--step-seconds', type=float, default=20.0,
+                        help='simulated seconds per amplitude step (default 20)')
+    parser.add_argument('--warmup', type=float, default=60.0,
+                        help='wall seconds before memory growth is measured (default 60)')
+    parser.add_argument('--sample-period', type=float, default=5.0,
+                        help='wall seconds between samples of RSS and CPU (default 5)')
+    parser.add_argument('--timeout', type=float, default=300.0,
+                        help='wall seconds allowed beyond the schedule (default 300)')
+    parser.add_argument('--output', help='directory for the bag, logs and soak.json '
+                                         '(default output/soak_<date>_<time>)')
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.warmup >= args.minutes * 60.0:
+        print('soak: --warmup must be shorter than the soak', file=sys.stderr)
+        return 2
+    try:
+        return run(args)
+    except KeyboardInterrupt:
+        print('soak: interrupted; processes stopped', file=sys.stderr)
+        return 130
+    except Exception as error:   # LaunchError, BagError, a node that died: one clear line
+        print(f'soak: error: {type(error).__name__}: {error}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())
