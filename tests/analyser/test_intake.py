@@ -139,3 +139,15 @@ def test_silence_is_noticed_and_recovers():
 def test_no_silence_check_when_the_timeout_is_zero():
     watch = InputWatch(['/lapping/force'], stale_timeout=0.0, now=0.0)
     assert watch.stale(1e6) == {}
+
+
+def test_problems_between_verdicts_are_bounded():
+    from lapping_sim.analysis.stream import MAX_PROBLEMS, SampleChunk
+    analyser = Analyser(1e-3)
+    for n in range(500):      # garbage chunks, no verdict taken meanwhile
+        assert not analyser.add_samples(SampleChunk(n, math.nan, 1e-5, 0.0))
+    assert len(analyser.window.problems) == MAX_PROBLEMS
+    verdict = analyser.classify()
+    assert f'{500 - MAX_PROBLEMS} more problems' in verdict.evidence
+    assert verdict.evidence.count('dropped') == MAX_PROBLEMS
+    assert analyser.window.problems == [] and analyser.window.unnoted == 0

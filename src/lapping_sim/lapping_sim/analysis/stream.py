@@ -23,6 +23,7 @@ from .contact import CONTACT_NONE
 from .settings import DEFAULT_SETTINGS, AnalysisSettings
 
 EMPTY = np.zeros(0)
+MAX_PROBLEMS = 20   # problems kept word for word in one verdict's evidence (memory bound)
 
 
 @dataclass(frozen=True)
@@ -87,12 +88,27 @@ class SlidingWindow:
     def __init__(self, settings: AnalysisSettings = DEFAULT_SETTINGS) -> None:
         self.settings = settings
         self.problems: list[str] = []   # why data were dropped since the last verdict
+        self.unnoted = 0                # problems beyond MAX_PROBLEMS, only counted
         self.sample_period = math.nan   # s, of the last sample chunk
         self.strobe_period = math.nan   # s, of the last strobe chunk
         self.clear()
         self.amplitude = math.nan       # N m
         self.change_time = math.nan     # s, start of the first chunk at the current amplitude
                                         # (the first chunk seen counts as a change: its past is unknown)
+
+    def note(self, problem: str) -> None:
+        """Keep a problem for the next verdict's evidence (the first MAX_PROBLEMS; the rest
+        are counted)."""
+        if len(self.problems) < MAX_PROBLEMS:
+            self.problems.append(problem)
+        else:
+            self.unnoted += 1
+
+    def take_problems(self) -> tuple[str, ...]:
+        """The problems noted since the last call, and how many more there were."""
+        problems = self.problems + ([f'{self.unnoted} more problems'] if self.unnoted else [])
+        self.problems, self.unnoted = [], 0
+        return tuple(problems)
 
     def clear(self) -> None:
         """Forget all buffered data (keeps the amplitude, its change time and the periods)."""
@@ -121,7 +137,7 @@ class SlidingWindow:
     def _restart(self, change_time: float, amplitude: float, why: str) -> None:
         """Start afresh, as after an amplitude change at change_time."""
         if why:
-            self.problems.append(why)
+            self.note(why)
         self.clear()
         self.amplitude = amplitude
         self.change_time = change_time
@@ -130,7 +146,7 @@ class SlidingWindow:
         """Append a sample chunk; False (and a problem noted) if it was unusable."""
         problem = _sample_problem(chunk)
         if problem:
-            self.problems.append(f'sample chunk {getattr(chunk, "sequence", "?")} dropped: {problem}')
+            self.note(f'sample chunk {getattr(chunk, "sequence", "?")} dropped: {problem}')
             return False
         force = np.asarray(chunk.force, dtype=np.float64).reshape(-1)
         x = np.asarray(chunk.deflection, dtype=np.float64).reshape(-1) / self.settings.backlash
@@ -149,7 +165,7 @@ class SlidingWindow:
         elif (self._next_sequence is not None and chunk.sequence != self._next_sequence) or (
                 math.isfinite(self._next_stamp) and abs(stamp - self._next_stamp) > 0.5 * dt) \
                 or (math.isfinite(self.sample_period) and not _same(dt, self.sample_period)):
-            self.problems.append(f'sample chunk {chunk.sequence}: gap or new sample period, '
+            self.note(f'sample chunk {chunk.sequence}: gap or new sample period, '
                                  f'sample window restarted')
             self._blocks.clear()
             self._samples = 0
@@ -172,7 +188,7 @@ class SlidingWindow:
         """Append a strobe chunk; False (and a problem noted) if it was unusable."""
         problem = _strobe_problem(chunk)
         if problem:
-            self.problems.append(f'strobe chunk {getattr(chunk, "sequence", "?")} dropped: {problem}')
+            self.note(f'strobe chunk {getattr(chunk, "sequence", "?")} dropped: {problem}')
             return False
         x = np.asarray(chunk.x, dtype=np.float64).reshape(-1)
         v = np.asarray(chunk.x_dot, dtype=np.float64).reshape(-1)
@@ -189,7 +205,7 @@ class SlidingWindow:
         elif (math.isfinite(self.strobe_period) and not _same(period, self.strobe_period)) or (
                 math.isfinite(self._next_strobe_time)
                 and abs(first_time - self._next_strobe_time) > 0.5 * period):
-            self.problems.append(f'strobe chunk {chunk.sequence}: gap or new strobe period, '
+            self.note(f'strobe chunk {chunk.sequence}: gap or new strobe period, '
                                  f'strobe window restarted')
             self._strobe_x.clear()
             self._strobe_x_dot.clear()
@@ -284,7 +300,7 @@ class Analyser:
             return self.window.add_samples(chunk)
         except Exception as error:   # never let one bad chunk stop the stream
             self.window.clear()
-            self.window.problems.append(f'sample chunk rejected ({type(error).__name__}: {error}), '
+            self.window.note(f'sample chunk rejected ({type(error).__name__}: {error}), '
                                         f'window restarted')
             return False
 
@@ -294,7 +310,7 @@ class Analyser:
             return self.window.add_strobes(chunk)
         except Exception as error:
             self.window.clear()
-            self.window.problems.append(f'strobe chunk rejected ({type(error).__name__}: {error}), '
+            self.window.note(f'strobe chunk rejected ({type(error).__name__}: {error}), '
                                         f'window restarted')
             return False
 
@@ -309,7 +325,7 @@ class Analyser:
         """The inputs of a verdict on the current window, copied: evaluate() may run later,
         in another thread, while chunks go on arriving. Takes the problems noted so far."""
         w = self.window
-        problems, w.problems = tuple(w.problems), []
+        problems = w.take_problems()
         if not math.isfinite(w.change_time):
             return Snapshot(problems, math.nan, 'no sample chunk received yet')
         if not math.isfinite(w.strobe_period):
