@@ -151,3 +151,22 @@ def test_problems_between_verdicts_are_bounded():
     assert f'{500 - MAX_PROBLEMS} more problems' in verdict.evidence
     assert verdict.evidence.count('dropped') == MAX_PROBLEMS
     assert analyser.window.problems == [] and analyser.window.unnoted == 0
+
+
+def test_strobes_delayed_by_a_resend_still_give_the_offline_verdicts(messages):
+    """Poincare messages 30 chunks (0.3 s simulated) behind the samples, as a strobe message
+    repaired by a DDS resend arrives: the verdicts wait for them (strobe_wait)."""
+    in_order, delayed = stream(), stream()
+    expected = [v for kind, m in messages if (v := getattr(in_order, kind)(m)) is not None]
+    strobes = [m for kind, m in messages if kind == 'poincare']
+    samples = [(kind, m) for kind, m in messages if kind != 'poincare']
+    got = []
+    for i in range(0, len(samples), 2):
+        for kind, m in samples[i:i + 2]:
+            got.append(getattr(delayed, kind)(m))
+        if i // 2 >= 30:
+            got.append(delayed.poincare(strobes[i // 2 - 30]))
+    got += [delayed.poincare(m) for m in strobes[len(samples) // 2 - 30:]]
+    got = [v for v in got if v is not None]
+    assert delayed.late == 0 and len(got) == len(expected)
+    assert all(same(a, b) for a, b in zip(expected, got))

@@ -33,7 +33,7 @@ from .messages import RigStream, verdict_values
 from .node_main import run
 from .rig_messages import to_time
 from .watch import (ClassifierWorker, InputWatch, bound_native_heap, classification_row,
-                    described, diagnostic_array, stale_verdict)
+                    described, diagnostic_array, stale_verdict, trim_native_heap)
 
 
 HELP = """
@@ -121,6 +121,7 @@ class AnalyserNode(Node):
             self.publish_diagnostics()
 
     def publish_diagnostics(self):
+        trim_native_heap()
         now, name = self.now(), self.get_name()
         late = {self.poincare_topic: self.stream.late}
         rows = [classification_row(name, self.worker, self.last_verdict, self.inputs.stale(now),

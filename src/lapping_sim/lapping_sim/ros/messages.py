@@ -113,12 +113,15 @@ class RigStream:
     """
 
     def __init__(self, analyser: Any, refresh_period: float, strobe_lag: float = 0.1,
-                 deferred: bool = False, max_pending: int = 4096) -> None:
+                 strobe_wait: float = 1.0, deferred: bool = False,
+                 max_pending: int = 4096) -> None:
         self.analyser = analyser
         self.refresh_period = refresh_period
-        # s of simulated time the samples may run ahead before a missing strobe
-        # stream (a bag recorded without it) stops holding verdicts back
-        self.strobe_lag = strobe_lag
+        # s of simulated time the samples may run ahead before strobes stop holding a
+        # verdict back: strobe_lag while none has come (a bag recorded without them),
+        # strobe_wait once they flow (a strobe message repaired by a resend arrives late;
+        # a verdict taken without it would differ from the offline one)
+        self.strobe_lag, self.strobe_wait = strobe_lag, strobe_wait
         self.deferred = deferred
         self.max_pending = max_pending
         self.pairer = SequencePairer()
@@ -166,7 +169,8 @@ class RigStream:
                 return None
             self._boundary = (math.floor(self._sample_time / period) + 1) * period
         boundary = self._boundary
-        strobes_behind = self._strobe_time < boundary and self._sample_time < boundary + self.strobe_lag
+        lag = self.strobe_wait if math.isfinite(self._strobe_time) else self.strobe_lag
+        strobes_behind = self._strobe_time < boundary and self._sample_time < boundary + lag
         if self._sample_time < boundary or strobes_behind:
             return None
         self._feed(boundary)

@@ -10,11 +10,10 @@ Parameters (--ros-args -p NAME:=VALUE):
   stale_timeout     s an expected_topics topic (the data topics) may be silent (2.0)
   expected_topics   topics whose silence turns their /diagnostics status WARN
 
-Topics are subscribed once published, with the publishers' QoS, and written as received.
-On the rig's own topics only the rig's type is recorded; a publisher of another type is
-warned about once and counted. Gaps, restarts and silence go to /diagnostics (1 Hz) and
-stdout at exit. SIGINT or SIGTERM finish the bag; `lapping-bag recover` repairs the bag
-of a killed recorder.
+Topics are subscribed once published (on the rig's own topics: publishers of the rig's type
+only), with their QoS, and written as received. Gaps, restarts, silence and ignored
+publishers go to /diagnostics (1 Hz) and stdout at exit. SIGINT or SIGTERM finish the bag;
+`lapping-bag recover` repairs the bag of a killed recorder.
 """
 
 import argparse
@@ -36,7 +35,7 @@ from ..bag import BagError, BagWriter, BagWriteError
 from ..bag.qos import offered, request_policies
 from ..bag.stats import Reception, publisher_key
 from .watch import (DATA_TOPICS, EXPECTED_TYPES, bound_native_heap, described, diagnostic_array,
-                    message_class, take_publishers)
+                    message_class, take_publishers, trim_native_heap)
 
 DEPTH = 1000            # subscription history: a burst the callbacks fall behind on is kept
 DISCOVERY_PERIOD = 0.5  # s between looks at the publishers of every topic
@@ -50,10 +49,9 @@ class Recorder(Node):
         p = {name: self.declare_parameter(name, default, anytype).value for name, default in (
             ('topics', list(EXPECTED_TYPES)), ('output', ''), ('max_bag_size', 0),
             ('max_bag_duration', 0.0), ('compression', 'zstd'), ('flush_period', 1.0))}
-        # Staleness.
-        stale_timeout = self.declare_parameter('stale_timeout', 2.0, described(
-            's', 'steady-clock silence of an expected topic after which its /diagnostics status '
-            'says WARN; 0: never', 0.0, 3600.0)).value
+        stale_timeout = self.declare_parameter('stale_timeout', 2.0, described('s', 'steady-clock '
+            'silence of an expected topic before its /diagnostics status says WARN; 0: never',
+            0.0, 3600.0)).value
         expected = self.declare_parameter('expected_topics', list(DATA_TOPICS), ParameterDescriptor(
             description='topics that must not go silent for longer than stale_timeout')).value
         if not float(p['flush_period']) > 0:
@@ -67,7 +65,8 @@ class Recorder(Node):
         self.reception = Reception(self.get_name(), expected, stale_timeout, self.now())
         self.diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_timer(DISCOVERY_PERIOD, self.discover, clock=self.steady)
-        self.create_timer(float(p['flush_period']), self.bag.flush, clock=self.steady)
+        self.create_timer(float(p['flush_period']), lambda: (self.bag.flush(), trim_native_heap()),
+                          clock=self.steady)
         self.create_timer(1.0, lambda: self.diagnostics.publish(diagnostic_array(
             self.rows(), self.get_clock().now().to_msg())), clock=self.steady)
         self.discover()
@@ -103,8 +102,8 @@ class Recorder(Node):
         self.get_logger().info(f'recording {topic} ({type_name}, {reliability}, {durability})')
 
     def on_message(self, topic, data, info):
-        # log time: when the message is taken (in delivery order; the middleware's
-        # received_timestamp is not: a sample repaired by a resend arrives after its successor)
+        # log time: when taken, in delivery order (received_timestamp is not: a resent sample
+        # arrives after its successor)
         now = time.time_ns()
         self.bag.add(topic, data, now, info['source_timestamp'] or now,
                      info.get('publication_sequence_number') or 0)

@@ -53,13 +53,31 @@ HARDWARE_ID = 'lapping_rig'   # every node of the rig reports under this hardwar
 MALLOC_SETTINGS = ((-3, 128 * 1024), (-8, 2))   # (M_MMAP_THRESHOLD, bytes), (M_ARENA_MAX, n)
 
 
+def _libc() -> Any:
+    try:
+        return ctypes.CDLL(ctypes.util.find_library('c') or 'libc.so.6')
+    except OSError:
+        return None
+
+
+LIBC = _libc()
+
+
 def bound_native_heap() -> bool:
     """Apply MALLOC_SETTINGS to this process (glibc only); False where it cannot."""
     try:
-        libc = ctypes.CDLL(ctypes.util.find_library('c') or 'libc.so.6')
-        return all(libc.mallopt(option, value) == 1 for option, value in MALLOC_SETTINGS)
-    except (OSError, AttributeError):
+        return all(LIBC.mallopt(option, value) == 1 for option, value in MALLOC_SETTINGS)
+    except AttributeError:
         return False
+
+
+def trim_native_heap() -> None:
+    """Return the heap's free pages to the system (glibc malloc_trim; about 1 ms). The
+    middleware's message buffers (8 to 24 kB, below the mmap threshold) come and go in the
+    heap, and its free space between live blocks is otherwise kept resident."""
+    trim = getattr(LIBC, 'malloc_trim', None)
+    if trim is not None:
+        trim(0)
 
 
 def described(unit: str, description: str, low: float, high: float) -> ParameterDescriptor:
