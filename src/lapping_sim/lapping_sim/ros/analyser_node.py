@@ -117,6 +117,7 @@ class AnalyserNode(Node):
             self.latched_is_current = False
             verdict = stale_verdict(stale, self.inputs.stale_timeout)
             self.get_logger().warning(verdict.evidence)
+            self.last_regime = verdict.regime   # logged above: no regime line with t = nan
             self.publish_verdict(verdict)
             self.publish_diagnostics()
 
