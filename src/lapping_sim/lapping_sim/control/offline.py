@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from types import SimpleNamespace
+from typing import Any
 
 from ..analysis.classify import Verdict
 from ..analysis.settings import AnalysisSettings

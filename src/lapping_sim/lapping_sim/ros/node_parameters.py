@@ -18,6 +18,7 @@ from ..core.errors import ParameterError
 from ..core.presets import DEFAULT_PRESET, load_preset, preset_names
 from .parameters import Spec
 from .scenario import DEFAULT_SCENARIO
+from .watch import DATA_TOPICS, EXPECTED_TYPES
 
 _D = AnalysisSettings()
 BIG = 2 ** 31 - 1
@@ -77,7 +78,14 @@ def analyser_specs(overrides: dict[str, Any]) -> tuple[Spec, ...]:
         Spec('refresh_period', REFRESH_PERIOD, 'simulated time between verdicts', 's', 0.0, 60.0,
              low_open=True, read_only=True),
         *ANALYSIS,
-        # Staleness and back-pressure parameters of the analyser (issue 10) go here.
+        Spec('stale_timeout', 2.0, 'steady-clock silence of an input topic after which '
+             '/diagnostics says WARN and an insufficient-data verdict replaces the latched one '
+             '(0: never)', 's', 0.0, 3600.0, read_only=True),
+        Spec('diagnostics_period', 1.0, 'steady-clock period of the /diagnostics report', 's',
+             0.05, 60.0, read_only=True),
+        Spec('classify_delay', 0.0, 'test-only: a sleep added to every classification in the '
+             'worker thread, standing in for a slow machine; keep 0', 's', 0.0, 60.0,
+             read_only=True),
     )
 
 
@@ -96,9 +104,8 @@ def analysis_settings(values: dict[str, Any]) -> AnalysisSettings:
 
 
 RECORDER = (
-    Spec('topics', ['/lapping/force', '/lapping/deflection', '/lapping/poincare',
-                    '/lapping/regime', '/lapping/ultrasonic_amplitude', '/clock', '/diagnostics'],
-         'topics to record', read_only=True),
+    Spec('topics', list(EXPECTED_TYPES), 'topics to record (on the rig\'s own topics only '
+         'publishers of the rig\'s type are recorded)', read_only=True),
     Spec('output', '', 'bag directory, must not exist (empty: rosbag2_<date>-<time>)',
          read_only=True),
     Spec('max_bag_size', 0, 'split at this many bytes per file (0: never)', 'B', 0, 2 ** 62,
@@ -109,7 +116,10 @@ RECORDER = (
          read_only=True),
     Spec('flush_period', 1.0, 'wall time between chunk writes: a SIGKILL loses at most this '
          'much', 's', 0.0, 3600.0, low_open=True, read_only=True),
-    # Staleness and type-check parameters of the recorder (issue 10) go here.
+    Spec('stale_timeout', 2.0, 'steady-clock silence of an expected topic before its '
+         '/diagnostics status says WARN (0: never)', 's', 0.0, 3600.0, read_only=True),
+    Spec('expected_topics', list(DATA_TOPICS), 'topics that must not go silent for longer '
+         'than stale_timeout', read_only=True),
 )
 
 SCENARIO_PLAYER = (

@@ -7,21 +7,24 @@ Parameters (--ros-args -p NAME:=VALUE):
   max_bag_duration  split at this many seconds per file (0: never)
   compression       zstd (default) or none: MCAP chunk compression
   flush_period      s between chunk writes (1.0): a SIGKILL loses at most this much
+  stale_timeout     s an expected_topics topic (the data topics) may be silent (2.0)
+  expected_topics   topics whose silence turns their /diagnostics status WARN
 
-Topics are subscribed once published, with the publishers' reliability and durability, and
-written as received (log time: when taken; publish time: the source timestamp). Sequence gaps go to /diagnostics (1 Hz) and stdout at exit. SIGINT or
-SIGTERM finish the bag; `lapping-bag recover` repairs the bag of a killed recorder.
+Topics are subscribed once published (on the rig's own topics: publishers of the rig's type
+only), with their QoS, and written as received. Gaps, restarts, silence and ignored
+publishers go to /diagnostics (1 Hz) and stdout at exit. SIGINT or SIGTERM finish the bag;
+`lapping-bag recover` repairs the bag of a killed recorder.
 """
 
 import argparse
 import functools
-import importlib
 import sys
 import time
 from datetime import datetime
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -29,44 +32,55 @@ from rclpy.utilities import remove_ros_args
 
 from ..bag import BagError, BagWriter, BagWriteError
 from ..bag.qos import offered, request_policies
-from ..bag.schema import split_type
-from ..bag.stats import Reception
+from ..bag.stats import Reception, publisher_key
 from .node_parameters import RECORDER
 from .parameters import NodeParameters
+from .watch import (bound_native_heap, diagnostic_array, message_class, take_publishers,
+                    trim_native_heap)
 
 DEPTH = 1000            # subscription history: a burst the callbacks fall behind on is kept
-DISCOVERY_PERIOD = 0.5  # s between looks for publishers of the topics not yet subscribed
+DISCOVERY_PERIOD = 0.5  # s between looks at the publishers of every topic
 
 
 class Recorder(Node):
     def __init__(self):
         super().__init__('recorder')
+        bound_native_heap()
         self.p = p = NodeParameters(self, RECORDER)
         output = str(p['output']) or datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
         self.bag = BagWriter(output, max_bag_size=int(p['max_bag_size']),
                              max_bag_duration=float(p['max_bag_duration']),
                              compression=str(p['compression'])).start()
-        self.pending = set(p['topics'])
-        self.reception = Reception()
+        self.topics, self.pending = set(p['topics']), set(p['topics'])
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.reception = Reception(self.get_name(), p['expected_topics'], p['stale_timeout'],
+                                   self.now())
         self.diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_timer(DISCOVERY_PERIOD, self.discover)
-        self.create_timer(float(p['flush_period']), self.bag.flush)
-        self.create_timer(1.0, self.publish_diagnostics)
+        self.create_timer(DISCOVERY_PERIOD, self.discover, clock=self.steady)
+        self.create_timer(float(p['flush_period']), lambda: (self.bag.flush(), trim_native_heap()),
+                          clock=self.steady)
+        self.create_timer(1.0, lambda: self.diagnostics.publish(diagnostic_array(
+            self.rows(), self.get_clock().now().to_msg())), clock=self.steady)
         self.discover()
 
+    def now(self):
+        return self.steady.now().nanoseconds * 1e-9
+
     def discover(self):
-        for topic in sorted(self.pending):
-            infos = self.get_publishers_info_by_topic(topic)
-            if infos:
-                self.subscribe(topic, infos)
+        for topic in sorted(self.topics):
+            taken, warnings = take_publishers(self.reception, topic,
+                                              self.get_publishers_info_by_topic(topic))
+            for text in warnings:
+                self.get_logger().warning(text)
+            if taken and topic in self.pending:
+                self.subscribe(topic, taken)
 
     def subscribe(self, topic, infos):
         self.pending.discard(topic)
         type_name, profiles, type_hash = offered(infos)
         try:
             self.bag.register(topic, type_name, qos=profiles, type_hash=type_hash)
-            package, name = split_type(type_name)
-            msg_class = getattr(importlib.import_module(f'{package}.msg'), name)
+            msg_class = message_class(type_name)
         except (BagError, ImportError, AttributeError, ValueError) as exc:
             if isinstance(exc, BagWriteError):
                 raise
@@ -74,29 +88,21 @@ class Recorder(Node):
         reliability, durability = request_policies(profiles)
         qos = QoSProfile(depth=DEPTH, reliability=ReliabilityPolicy[reliability.upper()],
                          durability=DurabilityPolicy[durability.upper()])
-        self.reception.add_topic(topic, type_name, self.bag.topics[topic].schema_text)
+        self.reception.add_topic(topic, type_name, self.bag.topics[topic].schema_text, self.now())
         self.create_subscription(msg_class, topic, functools.partial(self.on_message, topic), qos,
                                  raw=True)
         self.get_logger().info(f'recording {topic} ({type_name}, {reliability}, {durability})')
 
     def on_message(self, topic, data, info):
-        # log time: when the message is taken (in delivery order; the middleware's
-        # received_timestamp is not: a sample repaired by a resend arrives after its successor)
+        # log time: when taken, in delivery order (received_timestamp is not: a resent sample
+        # arrives after its successor)
         now = time.time_ns()
         self.bag.add(topic, data, now, info['source_timestamp'] or now,
                      info.get('publication_sequence_number') or 0)
-        self.reception.update(topic, data)
+        self.reception.update(topic, data, self.now(), publisher_key(info))
 
     def rows(self):
-        return self.reception.rows(self.pending, self.bag)
-
-    def publish_diagnostics(self):
-        msg = DiagnosticArray(status=[DiagnosticStatus(
-            level=bytes([level]), name=name, message=text, hardware_id='lapping_sim',
-            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
-            for name, level, text, values in self.rows()])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self.diagnostics.publish(msg)
+        return self.reception.rows(self.pending, self.bag, self.now())
 
     def close(self):
         """Finish the bag and print what was received and missed per topic."""
@@ -112,7 +118,7 @@ def main(args=None):
                             '[--ros-args -p NAME:=VALUE ...]', formatter_class=argparse.
                             RawDescriptionHelpFormatter).parse_args(remove_ros_args(argv)[1:])
     rclpy.init(args=argv)
-    node, failure = None, None
+    node = failure = None
     try:
         node = Recorder()
         rclpy.spin(node)
@@ -122,8 +128,7 @@ def main(args=None):
         failure = exc
     finally:
         try:
-            if node is not None:
-                node.close()
+            node and node.close()
         except BagError as exc:
             failure = failure or exc
         rclpy.try_shutdown()

@@ -8,6 +8,8 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection
 from std_msgs.msg import Header
 
+from .watch import HARDWARE_ID
+
 
 def to_time(seconds):
     """builtin_interfaces/Time of simulated seconds (NaN, for an empty window: time 0)."""
@@ -43,9 +45,6 @@ def poincare_message(c, sequence, rig, frame_id):
         strobe_period=rig.derived.strobe_period, first_strobe_time=float(c.strobe_time[0]),
         x=doubles(c.strobe_x), x_dot=doubles(c.strobe_x_dot), deflection=doubles(c.strobe_x * b),
         deflection_rate=doubles(c.strobe_x_dot * rate))
-
-
-HARDWARE_ID = 'lapping_rig'   # the one hardware_id of every node of the rig
 
 
 def diagnostics_message(node):
