@@ -47,11 +47,15 @@ def _segmented(rhs, y0, t_end, deflection, b, junctions, atol):
                 events.append(event)
             sol = solve_ivp(lambda tt, yy: rhs(tt, yy, side), (t, stop), y, method='DOP853',
                             rtol=RTOL, atol=atol, events=events, dense_output=True)
+            if sol.status == 1:
+                # the state at an event comes from the dense interpolant (less accurate
+                # than a step's end): integrate to the event time again, without events
+                fired = next(i for i, times in enumerate(sol.t_events) if len(times))
+                sol = solve_ivp(lambda tt, yy: rhs(tt, yy, side), (t, sol.t[-1]), y,
+                                method='DOP853', rtol=RTOL, atol=atol, dense_output=True)
+                side = exits[fired][0] if side == 0 else 0
             pieces.append(sol)
             t, y = sol.t[-1], sol.y[:, -1]
-            if sol.status == 1:
-                fired = next(i for i, times in enumerate(sol.t_events) if len(times))
-                side = exits[fired][0] if side == 0 else 0
     return pieces
 
 

@@ -47,7 +47,10 @@ C_EPS = 6             # TE amplitude / b
 C_BACKLASH = 7        # b, m
 C_WN = 8              # w_n, rad/s
 C_FORCE_SCALE = 9     # b k_m, N
-N_COEFFICIENTS = 10
+C_ULTRASONIC_CYCLES = 10  # ultrasonic cycles per step, Omega h / (2 pi)
+C_MESH_CYCLES = 11        # mesh cycles per step, nu h / (2 pi)
+C_STROBE_CYCLES = 12      # strobe periods per step (used where strobes are not on steps)
+N_COEFFICIENTS = 13
 
 # Slots of the float state array.
 S_U = 0               # u = x + e/b
@@ -81,6 +84,44 @@ N_INT_STATS = 5
 
 MAX_CROSSINGS_PER_STEP = 8
 TWO_PI = 2.0 * math.pi
+# Forcing phases come from the step index alone: sin and cos are computed exactly
+# every RESYNC_STEPS steps and advanced by rotations in between, so round-off stays
+# near 1e-15 and a chunk starting anywhere replays fewer than RESYNC_STEPS rotations.
+RESYNC_STEPS = 32
+_SPLIT = 134217729.0      # 2^27 + 1, Dekker's splitting constant
+
+
+@njit(cache=True, inline='always')
+def cycle_phase(k, cycles_per_step):
+    """Whole cycles and fraction (0 <= f < 1) of k * cycles_per_step, from an exact product.
+
+    Dekker's two-product gives k c as p + err with no rounding, so the fraction is
+    right to round-off however large k grows (k below 2^53).
+    """
+    a = float(k)
+    p = a * cycles_per_step
+    t = _SPLIT * a
+    a_hi = t - (t - a)
+    a_lo = a - a_hi
+    t = _SPLIT * cycles_per_step
+    c_hi = t - (t - cycles_per_step)
+    c_lo = cycles_per_step - c_hi
+    err = ((a_hi * c_hi - p) + a_hi * c_lo + a_lo * c_hi) + a_lo * c_lo
+    n = math.floor(p)
+    f = (p - n) + err
+    if f < 0.0:
+        n -= 1.0
+        f += 1.0
+    elif f >= 1.0:
+        n += 1.0
+        f -= 1.0
+    return n, f
+
+
+@njit(cache=True, inline='always')
+def cos_sin_at(k, cycles_per_step):
+    _, f = cycle_phase(k, cycles_per_step)
+    return math.cos(TWO_PI * f), math.sin(TWO_PI * f)
 
 
 @njit(cache=True, inline='always')
@@ -231,9 +272,12 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
         float_stats[i] = 0.0
     for i in range(N_INT_STATS):
         int_stats[i] = 0
-    if (n_steps < 0 or decimation < 1 or steps_per_strobe < 1 or steps_per_mesh < 1
+    if (n_steps < 0 or decimation < 1 or steps_per_strobe < 0 or steps_per_mesh < 1
+            or (steps_per_strobe == 0 and not coefficients[C_STROBE_CYCLES] > 0.0)
             or samples.shape[0] < SAMPLE_ROWS or samples.shape[1] < n_steps // decimation + 1
-            or strobes.shape[0] < STROBE_ROWS or strobes.shape[1] < n_steps // steps_per_strobe + 1):
+            or strobes.shape[0] < STROBE_ROWS
+            or strobes.shape[1] < strobe_capacity(n_steps, steps_per_strobe,
+                                                  coefficients[C_STROBE_CYCLES])):
         return STATUS_BAD_ARGUMENT
 
     h = coefficients[C_STEP]
@@ -256,21 +300,23 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
     k = clock[K_STEP]
     region = clock[K_REGION]
 
-    # Rotation recurrences for sin/cos of Omega tau and nu tau, reset to exact
-    # values at every strobe, where both phases are whole cycles. A chunk
-    # starting between strobes replays the recurrence from the last strobe, so
-    # the forcing, and hence the trajectory, is the same bit for bit however
-    # the run is cut into chunks.
-    phase_step = k % steps_per_strobe
+    # sin/cos of Omega tau and nu tau at the step start from the step index alone
+    # (see RESYNC_STEPS): a chunk replays at most RESYNC_STEPS - 1 rotations.
+    ca = coefficients[C_ULTRASONIC_CYCLES]
+    strobe_cycles = coefficients[C_STROBE_CYCLES]
     ch, sh = math.cos(0.5 * omega * h), math.sin(0.5 * omega * h)
     ceh, seh = math.cos(0.5 * nu * h), math.sin(0.5 * nu * h)
-    c, s, ce, se = 1.0, 0.0, 1.0, 0.0
-    for _ in range(phase_step):
+    k_sync = k - k % RESYNC_STEPS
+    c, s = cos_sin_at(k_sync, ca)
+    ce = math.cos(TWO_PI * ((k_sync % steps_per_mesh) / steps_per_mesh))
+    se = math.sin(TWO_PI * ((k_sync % steps_per_mesh) / steps_per_mesh))
+    for _ in range(k - k_sync):
         c, s = _rotate_twice(c, s, ch, sh)
         ce, se = _rotate_twice(ce, se, ceh, seh)
     mesh_step = k % steps_per_mesh
     to_sample = decimation - k % decimation
-    to_strobe = steps_per_strobe - phase_step
+    to_strobe = steps_per_strobe - k % steps_per_strobe if steps_per_strobe > 0 else 0
+    strobe_count, _ = cycle_phase(k, strobe_cycles)
 
     peak = 0.0
     sum_sq = 0.0
@@ -303,6 +349,7 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
         else:
             e0 = e1 = e2 = d0 = d1 = d2 = 0.0
 
+        u_start, v_start, region_start = u, v, region
         un, vn = _rk4(u, v, region, h, s, sm, s1, e0, e1, e2, d0, d1, d2, fa, fm, two_zeta)
         if region_of(un - e2) == region:
             if with_tangent:
@@ -339,13 +386,47 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
         if not (abs(un) < 1e150 and abs(vn) < 1e150):
             status = STATUS_NONFINITE
             break
+        if steps_per_strobe == 0:
+            next_count, _ = cycle_phase(k + 1, strobe_cycles)
+            if next_count > strobe_count:
+                # a strobe inside the step: cubic Hermite interpolation of u and u'
+                # (u is smooth within a step), as accurate as the step itself
+                _, frac = cycle_phase(k, strobe_cycles)
+                t = min(1.0, max(0.0, (1.0 - frac) / strobe_cycles))
+                a0 = _accel(u_start, v_start, region_start, s, e0, d0, fa, fm, two_zeta)
+                a1 = _accel(un, vn, region, s1, e2, d2, fa, fm, two_zeta)
+                w00 = (1.0 + 2.0 * t) * (1.0 - t) * (1.0 - t)
+                w10 = t * (1.0 - t) * (1.0 - t) * h
+                w01 = t * t * (3.0 - 2.0 * t)
+                w11 = t * t * (t - 1.0) * h
+                ui = w00 * u_start + w10 * v_start + w01 * un + w11 * vn
+                vi = w00 * v_start + w10 * a0 + w01 * vn + w11 * a1
+                _, ei, di = _forcing_at(t * h, c, s, ce, se, p0, omega, nu, eps, te_kind)
+                strobes[0, n_strobes] = next_count / strobe_cycles * h / w_n
+                strobes[1, n_strobes] = ui - ei
+                strobes[2, n_strobes] = vi - di
+                n_strobes += 1
+                if with_tangent:
+                    norm = math.sqrt(tu * tu + tv * tv)
+                    log_growth += math.log(norm)
+                    tu /= norm
+                    tv /= norm
+            strobe_count = next_count
         u, v = un, vn
         k += 1
         done += 1
-        c, s, ce, se = c1, s1, ce1, se1
+        if k % RESYNC_STEPS == 0:
+            c, s = cos_sin_at(k, ca)
+        else:
+            c, s = c1, s1
         mesh_step += 1
         if mesh_step == steps_per_mesh:
             mesh_step = 0
+        if k % RESYNC_STEPS == 0:
+            ce = math.cos(TWO_PI * (mesh_step / steps_per_mesh))
+            se = math.sin(TWO_PI * (mesh_step / steps_per_mesh))
+        else:
+            ce, se = ce1, se1
 
         x = u - e2
         x_dot = v - d2
@@ -366,19 +447,19 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
             samples[5, n_samples] = x_dot * b * w_n
             samples[6, n_samples] = w * force_scale
             n_samples += 1
-        to_strobe -= 1
-        if to_strobe == 0:
-            to_strobe = steps_per_strobe
-            strobes[0, n_strobes] = k * h / w_n
-            strobes[1, n_strobes] = x
-            strobes[2, n_strobes] = x_dot
-            n_strobes += 1
-            c, s, ce, se = 1.0, 0.0, 1.0, 0.0
-            if with_tangent:
-                norm = math.sqrt(tu * tu + tv * tv)
-                log_growth += math.log(norm)
-                tu /= norm
-                tv /= norm
+        if steps_per_strobe > 0:
+            to_strobe -= 1
+            if to_strobe == 0:
+                to_strobe = steps_per_strobe
+                strobes[0, n_strobes] = k * h / w_n
+                strobes[1, n_strobes] = x
+                strobes[2, n_strobes] = x_dot
+                n_strobes += 1
+                if with_tangent:
+                    norm = math.sqrt(tu * tu + tv * tv)
+                    log_growth += math.log(norm)
+                    tu /= norm
+                    tv /= norm
 
     state[S_U] = u
     state[S_V] = v
@@ -406,8 +487,17 @@ def transmission_error(te_kind, mesh_phase, out_shape, out_slope):
         out_shape[i], out_slope[i] = te_shape(te_kind, mesh_phase[i] - math.floor(mesh_phase[i]))
 
 
-def new_buffers(n_steps: int, decimation: int, steps_per_strobe: int) -> tuple[np.ndarray, ...]:
-    """Output buffers sized for one call of advance()."""
+@njit(cache=True)
+def strobe_capacity(n_steps, steps_per_strobe, strobe_cycles):
+    """Strobes n_steps can hold: on steps every steps_per_strobe, else strobe_cycles per step."""
+    if steps_per_strobe > 0:
+        return n_steps // steps_per_strobe + 1
+    return int(n_steps * strobe_cycles) + 2
+
+
+def new_buffers(n_steps: int, decimation: int, steps_per_strobe: int,
+                strobe_cycles: float = 0.0) -> tuple[np.ndarray, ...]:
+    """Output buffers sized for one call of advance() (or of the exact kernel)."""
     return (np.empty((SAMPLE_ROWS, n_steps // decimation + 1)),
-            np.empty((STROBE_ROWS, n_steps // steps_per_strobe + 1)),
+            np.empty((STROBE_ROWS, strobe_capacity(n_steps, steps_per_strobe, strobe_cycles))),
             np.zeros(N_FLOAT_STATS), np.zeros(N_INT_STATS, dtype=np.int64))

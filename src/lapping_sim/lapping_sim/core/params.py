@@ -17,13 +17,19 @@ from typing import Any, Mapping
 from .errors import ParameterError
 
 TE_KINDS = ('none', 'sine', 'parabolic')
+INTEGRATORS = ('exact', 'rk4')
+# The default 'mesh' keeps the paper-regimes verdicts: at 10 N m the motion repeats
+# every mesh cycle (period 1 there, which is the common period of f_e = f_a/32),
+# while at the ultrasonic period it is period 32, beyond the analysis's longest
+# detectable period (16 strobes); and a mesh section exists for any f_e.
+POINCARE_SECTIONS = ('mesh', 'ultrasonic', 'common')
 
 # Samples per simulated second a rig node publishes by default: about five per
 # cycle of the 21 kHz ultrasonic motion (below 2 f_a it would alias).
 DEFAULT_PUBLISH_SAMPLE_RATE = 100_000.0   # Hz
 
-# Two excitation frequencies are treated as commensurate when their ratio is a
-# fraction with at most this denominator (mesh cycles per strobe period).
+# The 'common' Poincare section exists when f_a/f_e is a fraction with at most
+# this denominator (mesh cycles per strobe period).
 MAX_MESH_CYCLES_PER_STROBE = 1000
 
 
@@ -67,11 +73,17 @@ class RigParameters:
                                   low=0.0, low_open=True, high=1e6)
     steps_per_period: int = _spec(100, '1', 'RK4 steps per shortest excitation or natural period',
                                   low=8, high=100000)
+    integrator: str = _spec('exact', '', 'exact: closed form between impacts, to round-off; '
+                            'rk4: fixed-step RK4, the independent cross-check', choices=INTEGRATORS)
+    poincare_section: str = _spec('mesh', '', 'strobe period of the Poincare map: one mesh cycle, '
+                                  'one ultrasonic cycle, or their common period (if one exists)',
+                                  choices=POINCARE_SECTIONS)
 
     def __post_init__(self) -> None:
         for f in fields(self):
             _check(f.name, getattr(self, f.name), f.type, f.metadata)
-        commensurate_ratio(self.ultrasonic_frequency, self.mesh_frequency)
+        if self.poincare_section == 'common':
+            commensurate_ratio(self.ultrasonic_frequency, self.mesh_frequency)
 
     def replace(self, **changes: Any) -> RigParameters:
         """Return a validated copy with some parameters changed."""
@@ -154,9 +166,9 @@ def commensurate_ratio(ultrasonic_frequency: float, mesh_frequency: float) -> Fr
     ratio = ultrasonic_frequency / mesh_frequency
     fraction = Fraction(ratio).limit_denominator(MAX_MESH_CYCLES_PER_STROBE)
     if fraction == 0 or abs(float(fraction) - ratio) > 1e-9 * ratio:
-        raise ParameterError('mesh_frequency', mesh_frequency,
+        raise ParameterError('poincare_section', 'common',
                              f'f_a/f_e = {ratio:.12g} has no common period within '
-                             f'{MAX_MESH_CYCLES_PER_STROBE} mesh cycles')
+                             f'{MAX_MESH_CYCLES_PER_STROBE} mesh cycles (choose mesh or ultrasonic)')
     return fraction
 
 
@@ -175,9 +187,9 @@ class Derived:
     ultrasonic_force_per_torque: float  # Fa / T_a, 1/(N m)
     te_ratio: float               # te_amplitude / b
     force_scale: float            # b k_m: N per unit of non-dimensional force
-    ultrasonic_per_strobe: int    # n: ultrasonic cycles per strobe period
-    mesh_per_strobe: int          # m: mesh cycles per strobe period
-    strobe_period: float          # common period of mesh and ultrasonic excitation, s
+    ultrasonic_per_strobe: float  # ultrasonic cycles per strobe period
+    mesh_per_strobe: float        # mesh cycles per strobe period (whole for mesh and common)
+    strobe_period: float          # period of the Poincare section chosen by poincare_section, s
 
     @property
     def natural_frequency(self) -> float:
@@ -190,7 +202,13 @@ def derive(p: RigParameters) -> Derived:
     w_n = math.sqrt(p.mesh_stiffness / m_eq)
     force_scale = p.backlash * p.mesh_stiffness
     share_1 = p.j2 * p.r1 ** 2 / (p.j1 * p.r2 ** 2 + p.j2 * p.r1 ** 2)
-    ratio = commensurate_ratio(p.ultrasonic_frequency, p.mesh_frequency)
+    if p.poincare_section == 'common':
+        ratio = commensurate_ratio(p.ultrasonic_frequency, p.mesh_frequency)
+        ultrasonic, mesh = float(ratio.numerator), float(ratio.denominator)
+    elif p.poincare_section == 'mesh':
+        ultrasonic, mesh = p.ultrasonic_frequency / p.mesh_frequency, 1.0
+    else:
+        ultrasonic, mesh = 1.0, p.mesh_frequency / p.ultrasonic_frequency
     return Derived(
         equivalent_mass=m_eq,
         natural_angular_frequency=w_n,
@@ -203,7 +221,8 @@ def derive(p: RigParameters) -> Derived:
         ultrasonic_force_per_torque=share_1 / (p.r1 * force_scale),
         te_ratio=p.te_amplitude / p.backlash,
         force_scale=force_scale,
-        ultrasonic_per_strobe=ratio.numerator,
-        mesh_per_strobe=ratio.denominator,
-        strobe_period=ratio.denominator / p.mesh_frequency,
+        ultrasonic_per_strobe=ultrasonic,
+        mesh_per_strobe=mesh,
+        strobe_period=(mesh / p.mesh_frequency if p.poincare_section != 'ultrasonic'
+                       else 1.0 / p.ultrasonic_frequency),
     )

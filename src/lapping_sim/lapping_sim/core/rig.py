@@ -7,31 +7,61 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kernel
+from . import exact, kernel
 from .errors import IntegrationError, ParameterError
-from .params import Derived, RigParameters, derive
+from .params import DEFAULT_PUBLISH_SAMPLE_RATE, Derived, RigParameters, derive
 
 TE_CODES = {'none': kernel.TE_NONE, 'sine': kernel.TE_SINE, 'parabolic': kernel.TE_PARABOLIC}
 
 
 @dataclass(frozen=True)
 class StepGrid:
-    """Fixed RK4 step, aligned so that mesh junctions and strobes fall on steps."""
+    """The fixed step of the chosen integrator, and where strobes and junctions fall on it."""
 
     step: float               # h, non-dimensional (tau = w_n t)
     step_seconds: float       # h / w_n, s
-    steps_per_mesh: int
-    steps_per_strobe: int
+    steps_per_mesh: float     # steps per mesh cycle (whole when junctions fall on steps)
+    steps_per_strobe: float   # steps per strobe period (whole when strobes fall on steps)
+    mesh_steps: int           # steps_per_mesh if whole, else 0
+    strobe_steps: int         # steps_per_strobe if whole, else 0
 
 
-def step_grid(p: RigParameters, d: Derived) -> StepGrid:
-    """At least steps_per_period steps per shortest excitation or natural period."""
-    mesh_period = 2 * math.pi / d.mesh_frequency_ratio
-    shortest = min(2 * math.pi / d.frequency_ratio, mesh_period, 2 * math.pi)
-    steps_per_mesh = math.ceil(mesh_period / shortest * p.steps_per_period - 1e-9)
-    step = mesh_period / steps_per_mesh
-    return StepGrid(step, step / d.natural_angular_frequency, steps_per_mesh,
-                    steps_per_mesh * d.mesh_per_strobe)
+def _whole(value: float) -> int:
+    n = round(value)
+    return n if n >= 1 and abs(value - n) <= 1e-9 * value else 0
+
+
+def step_grid(p: RigParameters, d: Derived,
+              sample_rate: float = DEFAULT_PUBLISH_SAMPLE_RATE) -> StepGrid:
+    """RK4: at least steps_per_period steps per shortest excitation or natural period,
+    whole steps per mesh cycle (the TE's junctions fall on steps).
+
+    Exact: the step needs only to serve the finest sample rate and to hold at most
+    half of any excitation or natural period (so that a step holds at most one
+    strobe or junction, and the crossing bounds stay tight); a whole number of
+    steps per strobe period, so strobes fall on steps (and, for the mesh and
+    common sections, the junctions too). At 100 kHz that is decimation 1.
+    """
+    w_n = d.natural_angular_frequency
+    mesh_period = 1.0 / p.mesh_frequency
+    if p.integrator == 'rk4':
+        shortest = min(2 * math.pi / d.frequency_ratio, 2 * math.pi / d.mesh_frequency_ratio,
+                       2 * math.pi)
+        steps_per_mesh = math.ceil(2 * math.pi / d.mesh_frequency_ratio / shortest
+                                   * p.steps_per_period - 1e-9)
+        step_seconds = mesh_period / steps_per_mesh
+        per_strobe = d.strobe_period / step_seconds
+    else:
+        longest = min(1.0 / sample_rate, 0.5 * mesh_period, 0.5 / p.ultrasonic_frequency,
+                      math.pi / w_n)
+        if p.poincare_section == 'ultrasonic':
+            per_strobe = math.ceil(d.strobe_period / longest - 1e-9)
+        else:
+            per_strobe = round(d.mesh_per_strobe) * math.ceil(mesh_period / longest - 1e-9)
+        step_seconds = d.strobe_period / per_strobe
+        steps_per_mesh = mesh_period / step_seconds
+    return StepGrid(step_seconds * w_n, step_seconds, steps_per_mesh, per_strobe,
+                    _whole(steps_per_mesh), _whole(per_strobe))
 
 
 @dataclass(frozen=True)
@@ -59,17 +89,27 @@ class Chunk:
     back_side_impacts: int
     lyapunov_exponent: float      # finite-time, from the tangent dynamics, 1/s; NaN unless asked
     status: int                   # kernel status code
+    evaluations: int = 0          # exact kernel: closed-form evaluations beyond whole steps
 
 
 class LappingRig:
     """One rig: advance() integrates a chunk and carries the state to the next one."""
 
-    def __init__(self, params: RigParameters) -> None:
+    def __init__(self, params: RigParameters,
+                 sample_rate: float = DEFAULT_PUBLISH_SAMPLE_RATE) -> None:
+        """sample_rate, Hz: the finest sample rate the exact step grid must serve."""
+        if not (math.isfinite(sample_rate) and sample_rate > 0):
+            raise ParameterError('sample_rate', sample_rate, 'must be finite and > 0 Hz')
         self.params = params
         self.derived = derive(params)
-        self.grid = step_grid(params, self.derived)
+        self.grid = step_grid(params, self.derived, sample_rate)
         self._te_code = TE_CODES[params.te_kind]
+        self._exact = params.integrator == 'exact'
         d = self.derived
+        if self._exact and params.damping_ratio == 0.0 and (
+                d.frequency_ratio == 1.0 or (params.te_kind == 'sine' and d.mesh_frequency_ratio == 1.0)):
+            raise ParameterError('damping_ratio', 0.0, 'an undamped rig forced at its natural '
+                                 'frequency has no steady state; the exact integrator needs zeta > 0')
         self._coefficients = np.zeros(kernel.N_COEFFICIENTS)
         self._coefficients[kernel.C_STEP] = self.grid.step
         self._coefficients[kernel.C_OMEGA] = d.frequency_ratio
@@ -80,6 +120,10 @@ class LappingRig:
         self._coefficients[kernel.C_BACKLASH] = params.backlash
         self._coefficients[kernel.C_WN] = d.natural_angular_frequency
         self._coefficients[kernel.C_FORCE_SCALE] = d.force_scale
+        self._coefficients[kernel.C_ULTRASONIC_CYCLES] = params.ultrasonic_frequency * self.grid.step_seconds
+        self._coefficients[kernel.C_MESH_CYCLES] = params.mesh_frequency * self.grid.step_seconds
+        self._coefficients[kernel.C_STROBE_CYCLES] = 1.0 / self.grid.steps_per_strobe
+        self.sample_rate = sample_rate
         self._state = np.zeros(kernel.N_STATE)
         self._clock = np.zeros(kernel.N_CLOCK, dtype=np.int64)
         self.amplitude = params.ultrasonic_amplitude
@@ -123,6 +167,8 @@ class LappingRig:
 
     def state(self) -> tuple[float, float]:
         """Current (x, x')."""
+        if self._exact:     # the exact kernel carries x, x' themselves
+            return float(self._state[kernel.S_U]), float(self._state[kernel.S_V])
         e, de = self._te_at(self.steps)
         return self._state[kernel.S_U] - e, self._state[kernel.S_V] - de
 
@@ -132,15 +178,15 @@ class LappingRig:
             raise ParameterError('initial state', (x, x_dot), 'must be finite')
         if step is not None:
             self._clock[kernel.K_STEP] = step
-        e, de = self._te_at(self.steps)
+        e, de = (0.0, 0.0) if self._exact else self._te_at(self.steps)
         self._state[:] = (x + e, x_dot + de, 1 / math.sqrt(2), 1 / math.sqrt(2), 0.0)
         self._clock[kernel.K_REGION] = kernel.region_of(x)
 
-    def rebuilt(self, params: RigParameters) -> LappingRig:
+    def rebuilt(self, params: RigParameters, sample_rate: float | None = None) -> LappingRig:
         """A rig of new parameters at this one's physical state (delta, d delta/dt), its time
         rounded up to the new step grid (so time and, if the grid is unchanged, phases go on)."""
         x, x_dot = self.state()
-        new = LappingRig(params)
+        new = LappingRig(params, self.sample_rate if sample_rate is None else sample_rate)
         scale = self.params.backlash / params.backlash
         rate = self.derived.natural_angular_frequency / new.derived.natural_angular_frequency
         new.set_state(x * scale, x_dot * scale * rate,
@@ -149,8 +195,8 @@ class LappingRig:
         return new
 
     def _te_at(self, step: int) -> tuple[float, float]:
-        """eps = e/b and eps' = d eps / dtau at a step index."""
-        phase = np.array([(step % self.grid.steps_per_mesh) / self.grid.steps_per_mesh])
+        """eps = e/b and eps' = d eps / dtau at a step index of the RK4 grid."""
+        phase = np.array([(step % self.grid.mesh_steps) / self.grid.mesh_steps])
         shape, slope = np.empty(1), np.empty(1)
         kernel.transmission_error(self._te_code, phase, shape, slope)
         eps, nu = self.derived.te_ratio, self.derived.mesh_frequency_ratio
@@ -161,13 +207,21 @@ class LappingRig:
         if n_steps < 0 or decimation < 1:
             raise ParameterError('n_steps/decimation', (n_steps, decimation), 'must be >= 0 and >= 1')
         self._coefficients[kernel.C_FA] = self.amplitude * self.derived.ultrasonic_force_per_torque
+        g = self.grid
         samples, strobes, float_stats, int_stats = kernel.new_buffers(
-            n_steps, decimation, self.grid.steps_per_strobe)
+            n_steps, decimation, g.strobe_steps, 1.0 / g.steps_per_strobe)
         first_step = self.steps
         growth_before = self._log_growth()
-        status = kernel.advance(self._state, self._clock, self._coefficients, self._te_code,
-                                self.grid.steps_per_strobe, self.grid.steps_per_mesh, n_steps,
-                                decimation, lyapunov, samples, strobes, float_stats, int_stats)
+        if self._exact:
+            int_stats = np.zeros(exact.N_EXACT_INT_STATS, dtype=np.int64)
+            status = exact.advance_exact(self._state, self._clock, self._coefficients,
+                                         self._te_code, g.strobe_steps, g.mesh_steps, n_steps,
+                                         decimation, lyapunov, samples, strobes, float_stats,
+                                         int_stats)
+        else:
+            status = kernel.advance(self._state, self._clock, self._coefficients, self._te_code,
+                                    g.strobe_steps, g.mesh_steps, n_steps, decimation, lyapunov,
+                                    samples, strobes, float_stats, int_stats)
         if status == kernel.STATUS_BAD_ARGUMENT:
             raise IntegrationError(f'kernel refused its arguments (n_steps={n_steps}, '
                                    f'decimation={decimation})')
@@ -190,7 +244,8 @@ class LappingRig:
             max_deflection=float_stats[kernel.F_MAX_X] * b if done else math.nan,
             drive_side_impacts=int(int_stats[kernel.I_DRIVE_IMPACTS]),
             back_side_impacts=int(int_stats[kernel.I_BACK_IMPACTS]),
-            lyapunov_exponent=lyap, status=int(status))
+            lyapunov_exponent=lyap, status=int(status),
+            evaluations=int(int_stats[exact.I_EVALUATIONS]) if self._exact else 0)
 
     def _log_growth(self) -> float:
         tangent = math.hypot(self._state[kernel.S_TANGENT_U], self._state[kernel.S_TANGENT_V])

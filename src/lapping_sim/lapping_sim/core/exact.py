@@ -1,0 +1,485 @@
+"""Compiled exact kernel: the rig's motion in closed form between impacts.
+
+In each region (drive contact x > 1, gap, back contact x < -1) the equation in
+the deflection x is linear with constant coefficients,
+
+    x'' + 2 zeta x' + kappa x = C + Fa sin(Omega tau) + eps nu^2 sin(nu tau),
+
+kappa = 1 in contact (C = Fm + region), 0 in the gap (C = Fm); the harmonic of
+nu is the sine TE's -eps''. A parabolic TE has a constant -eps'' = 16 eps
+(nu/2 pi)^2 within each mesh cycle (added to C), and at each tooth-pair junction
+x' jumps by -16 eps nu/(2 pi) (u' = x' + eps' is continuous): a forced split.
+
+A step maps the state by the region's homogeneous transition, plus the
+particular solutions of the harmonics (bounded trigonometric terms) and of the
+constant (anchored at the step start, through expm1 in the gap, whose roots are
+0 and -2 zeta). Transitions of the full step are precomputed; partial ones come
+from the same closed form. Harmonic phases come from the step index alone
+(kernel.RESYNC_STEPS), so chunking changes nothing, bit for bit.
+
+Crossings: a step whose ends lie in one region may still leave it (grazing).
+The homogeneous part only decays, which bounds |x''| over a whole piece of a
+step by its start values plus the harmonics' sum of w^2 |H|; with that bound a
+sub-interval is certified free of crossings (its lower envelope stays off the
+boundary, or x is monotone there) or to hold exactly one, else it is halved.
+A certified crossing is located to round-off by Newton on the closed form,
+safeguarded by bisection, and the step resumes in the new region. The tangent
+vector is mapped by the same homogeneous transitions (the vector field is
+continuous at |x| = 1: no saltation).
+
+Per-chunk statistics: peak |W| and the extremes of x are exact: where the
+bound says a step could beat the running extreme, its interior extremum is
+found by Newton on the closed form. The sum of W^2 is taken at step ends.
+
+Conventions as kernel.advance: flat arrays, status codes, no exceptions; the
+state slots S_U, S_V hold x and x' here (not u = x + eps).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .kernel import (F_MAX_X, F_MIN_X, F_PEAK, F_SUM_SQUARES, I_BACK_IMPACTS, I_DRIVE_IMPACTS,
+                     I_SAMPLES, I_STEPS, I_STROBES, K_REGION, K_STEP, N_FLOAT_STATS, N_INT_STATS,
+                     RESYNC_STEPS, S_LOG_GROWTH, S_TANGENT_U, S_TANGENT_V, S_U, S_V, SAMPLE_ROWS,
+                     STATUS_BAD_ARGUMENT, STATUS_NONFINITE, STATUS_OK, STROBE_ROWS, TE_PARABOLIC,
+                     TE_SINE, TWO_PI, C_BACKLASH, C_EPS, C_FA, C_FM, C_FORCE_SCALE, C_MESH_CYCLES,
+                     C_NU, C_OMEGA, C_STEP, C_ULTRASONIC_CYCLES, C_WN, C_ZETA, cycle_phase,
+                     cos_sin_at)
+
+MAX_CROSSINGS_PER_STEP = 16
+MAX_DEPTH = 48                # halvings of a step before an undecided interval is accepted
+STACK = MAX_DEPTH + 2
+
+# Counters of the work done (int_stats slots after the kernel's own).
+I_EVALUATIONS = 5             # closed-form evaluations at a partial length
+I_CROSSINGS = 6               # crossings located
+N_EXACT_INT_STATS = 7
+
+
+@njit(cache=True, inline='always')
+def _transition(contact, length, zeta, damped):
+    """Homogeneous map (p11, p12, p21, p22) over length, and (kx, kv): the response
+    to a unit constant force from rest. Exact at zeta = 0 and zeta = 1."""
+    if contact:
+        e = math.exp(-zeta * length)
+        y = damped * length
+        if y < 1e-4:
+            sn = length * (1.0 - y * y / 6.0)
+            cs = 1.0 - 0.5 * y * y + y * y * y * y / 24.0
+        else:
+            sn = math.sin(y) / damped
+            cs = math.cos(y)
+        p11 = e * (cs + zeta * sn)
+        p21 = -e * sn
+        return p11, e * sn, p21, e * (cs - zeta * sn), 1.0 - p11, -p21
+    a = 2.0 * zeta
+    q = a * length
+    if q < 0.25:
+        # phi1 = (1 - e^-q)/a and phi2 = (L - phi1)/a by their series: no cancellation
+        # Horner on sum (-q)^n/(n+1)! and sum (-q)^n/(n+2)!
+        s1 = 1.0
+        s2 = 1.0
+        for n in range(17, 0, -1):
+            s1 = 1.0 - q * s1 / (n + 1)
+            s2 = 1.0 - q * s2 / (n + 2)
+        phi1 = length * s1
+        phi2 = 0.5 * length * length * s2
+    else:
+        phi1 = -math.expm1(-q) / a
+        phi2 = (length - phi1) / a
+    return 1.0, phi1, 0.0, math.exp(-q), phi2, phi1
+
+
+@njit(cache=True, inline='always')
+def _evaluate(contact, t, x0, v0, hx0, hv0, const, har, hai, her, hei, omega, nu, sine,
+              ca0, sa0, ce0, se0, zeta, damped):
+    """State at offset t from a segment start (x0, v0, harmonic particular hx0, hv0 there)."""
+    p11, p12, p21, p22, kx, kv = _transition(contact, t, zeta, damped)
+    co, so = math.cos(omega * t), math.sin(omega * t)
+    ca, sa = ca0 * co - sa0 * so, sa0 * co + ca0 * so
+    hx = har * sa + hai * ca
+    hv = omega * (har * ca - hai * sa)
+    if sine:
+        cn, sn = math.cos(nu * t), math.sin(nu * t)
+        ce, se = ce0 * cn - se0 * sn, se0 * cn + ce0 * sn
+        hx += her * se + hei * ce
+        hv += nu * (her * ce - hei * se)
+    dx = x0 - hx0
+    dv = v0 - hv0
+    return (p11 * dx + p12 * dv + hx + const * kx, p21 * dx + p22 * dv + hv + const * kv,
+            p11, p12, p21, p22)
+
+
+@njit(cache=True, inline='always')
+def _verdict(ga, gb, da, db, m, length, deep):
+    """0: no crossing on the interval, 1: exactly one (g from > 0 to <= 0), 2: undecided.
+
+    g is the distance to a boundary (> 0 inside), da, db its slopes at the ends,
+    m a bound on |g''| over the interval.
+    """
+    low_slope = 0.5 * (da + db) - 0.5 * m * length
+    high_slope = 0.5 * (da + db) + 0.5 * m * length
+    if gb <= 0.0:
+        if ga > 0.0 and (high_slope < 0.0 or deep):
+            return 1
+        return 0 if (deep or ga < 0.0) else 2
+    if ga < 0.0 or min(ga, gb) > 0.125 * m * length * length or low_slope > 0.0 \
+            or high_slope < 0.0 or deep:
+        return 0
+    return 2
+
+
+@njit(cache=True)
+def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mesh,
+                  n_steps, decimation, with_tangent, samples, strobes, float_stats, int_stats):
+    """Integrate n_steps exactly from the carried state; outputs as kernel.advance.
+
+    Strobes fall on steps (every steps_per_strobe); tooth-pair junctions of a
+    parabolic TE fall on steps when steps_per_mesh > 0, else wherever the mesh
+    phase (coefficients[C_MESH_CYCLES] per step) completes a cycle.
+    int_stats also counts partial evaluations and crossings (I_EVALUATIONS,
+    I_CROSSINGS), the kernel's work beyond whole steps.
+    """
+    for i in range(N_FLOAT_STATS):
+        float_stats[i] = 0.0
+    for i in range(int_stats.shape[0]):
+        int_stats[i] = 0
+    if (n_steps < 0 or decimation < 1 or steps_per_strobe < 1 or steps_per_mesh < 0
+            or int_stats.shape[0] < N_EXACT_INT_STATS
+            or samples.shape[0] < SAMPLE_ROWS or samples.shape[1] < n_steps // decimation + 1
+            or strobes.shape[0] < STROBE_ROWS or strobes.shape[1] < n_steps // steps_per_strobe + 1):
+        return STATUS_BAD_ARGUMENT
+
+    h = coefficients[C_STEP]
+    omega = coefficients[C_OMEGA]
+    nu = coefficients[C_NU]
+    fa = coefficients[C_FA]
+    fm = coefficients[C_FM]
+    zeta = coefficients[C_ZETA]
+    two_zeta = 2.0 * zeta
+    eps = coefficients[C_EPS]
+    b = coefficients[C_BACKLASH]
+    w_n = coefficients[C_WN]
+    force_scale = coefficients[C_FORCE_SCALE]
+    cycles_a = coefficients[C_ULTRASONIC_CYCLES]
+    cycles_e = coefficients[C_MESH_CYCLES]
+    damped = math.sqrt(max(0.0, 1.0 - zeta * zeta))
+    sine = te_kind == TE_SINE
+    parabolic = te_kind == TE_PARABOLIC
+    te_force = eps * nu * nu if sine else 0.0
+    curvature = 16.0 * eps * (nu / TWO_PI) ** 2 if parabolic else 0.0
+    junction_jump = -16.0 * eps * nu / TWO_PI
+
+    # Per region (index region + 1): particular coefficients, constants, bounds, full step.
+    har = np.zeros(3)
+    hai = np.zeros(3)
+    her = np.zeros(3)
+    hei = np.zeros(3)
+    const = np.zeros(3)
+    forced = np.zeros(3)       # sum of w^2 |H|: bound on the particular part's |x''|
+    full = np.zeros((3, 6))
+    for ri in range(3):
+        kappa = 0.0 if ri == 1 else 1.0
+        re, im = kappa - omega * omega, two_zeta * omega
+        den = re * re + im * im
+        if den > 0.0:
+            har[ri], hai[ri] = fa * re / den, -fa * im / den
+        if sine:
+            re, im = kappa - nu * nu, two_zeta * nu
+            den = re * re + im * im
+            if den > 0.0:
+                her[ri], hei[ri] = te_force * re / den, -te_force * im / den
+        const[ri] = fm + curvature + (ri - 1.0)
+        forced[ri] = (omega * omega * math.hypot(har[ri], hai[ri])
+                      + nu * nu * math.hypot(her[ri], hei[ri]))
+        t = _transition(ri != 1, h, zeta, damped)
+        for j in range(6):
+            full[ri, j] = t[j]
+    rot_ca, rot_sa = math.cos(omega * h), math.sin(omega * h)
+    rot_ce, rot_se = math.cos(nu * h), math.sin(nu * h)
+
+    # subdivision stack: interval offsets and end states
+    st_a = np.empty(STACK)
+    st_b = np.empty(STACK)
+    st_xa = np.empty(STACK)
+    st_va = np.empty(STACK)
+    st_xb = np.empty(STACK)
+    st_vb = np.empty(STACK)
+    st_d = np.empty(STACK, dtype=np.int64)
+
+    x = state[S_U]
+    v = state[S_V]
+    tu = state[S_TANGENT_U]
+    tv = state[S_TANGENT_V]
+    log_growth = state[S_LOG_GROWTH]
+    k = clock[K_STEP]
+    region = clock[K_REGION]
+
+    k_sync = k - k % RESYNC_STEPS
+    ca, sa = cos_sin_at(k_sync, cycles_a)
+    ce, se = cos_sin_at(k_sync, cycles_e)
+    for _ in range(k - k_sync):
+        ca, sa = ca * rot_ca - sa * rot_sa, sa * rot_ca + ca * rot_sa
+        ce, se = ce * rot_ce - se * rot_se, se * rot_ce + ce * rot_se
+    to_sample = decimation - k % decimation
+    to_strobe = steps_per_strobe - k % steps_per_strobe
+
+    peak = 0.0
+    sum_sq = 0.0
+    min_x = math.inf
+    max_x = -math.inf
+    drive = 0
+    back = 0
+    n_samples = 0
+    n_strobes = 0
+    evaluations = 0
+    located = 0
+    status = STATUS_OK
+    done = 0
+
+    for _ in range(n_steps):
+        k1 = k + 1
+        if k1 % RESYNC_STEPS == 0:
+            ca1, sa1 = cos_sin_at(k1, cycles_a)
+            ce1, se1 = cos_sin_at(k1, cycles_e)
+        else:
+            ca1, sa1 = ca * rot_ca - sa * rot_sa, sa * rot_ca + ca * rot_sa
+            ce1, se1 = ce * rot_ce - se * rot_se, se * rot_ce + ce * rot_se
+        # a parabolic TE's junction: at the step end, or inside the step (a split)
+        split = h
+        jump_at_end = False
+        if parabolic:
+            if steps_per_mesh > 0:
+                jump_at_end = k1 % steps_per_mesh == 0
+            else:
+                n0, f0 = cycle_phase(k, cycles_e)
+                n1, _ = cycle_phase(k1, cycles_e)
+                if n1 > n0:
+                    split = (1.0 - f0) / cycles_e * h
+                    if split >= h:
+                        split, jump_at_end = h, True
+                    elif split <= 0.0:
+                        split = 0.0
+
+        # pieces of the step: [0, split] and, after a junction inside, [split, h]
+        piece_start = 0.0
+        pca, psa, pce, pse = ca, sa, ce, se
+        crossings = 0
+        for piece in range(2):
+            piece_end = split if piece == 0 else h
+            if piece == 1:
+                if split >= h:
+                    break
+                v += junction_jump
+                co, so = math.cos(omega * split), math.sin(omega * split)
+                pca, psa = ca * co - sa * so, sa * co + ca * so
+                co, so = math.cos(nu * split), math.sin(nu * split)
+                pce, pse = ce * co - se * so, se * co + ce * so
+                piece_start = split
+            whole = piece_start == 0.0 and piece_end == h
+            while True:   # segments of the piece, one per region
+                ri = region + 1
+                contact = region != 0
+                length = piece_end - piece_start
+                hx0 = har[ri] * psa + hai[ri] * pca + her[ri] * pse + hei[ri] * pce
+                hv0 = (omega * (har[ri] * pca - hai[ri] * psa)
+                       + nu * (her[ri] * pce - hei[ri] * pse))
+                if whole:
+                    dx = x - hx0
+                    dv = v - hv0
+                    f = full[ri]
+                    hx1 = har[ri] * sa1 + hai[ri] * ca1 + her[ri] * se1 + hei[ri] * ce1
+                    hv1 = (omega * (har[ri] * ca1 - hai[ri] * sa1)
+                           + nu * (her[ri] * ce1 - hei[ri] * se1))
+                    xe = f[0] * dx + f[1] * dv + hx1 + const[ri] * f[4]
+                    ve = f[2] * dx + f[3] * dv + hv1 + const[ri] * f[5]
+                    p11, p12, p21, p22 = f[0], f[1], f[2], f[3]
+                elif length > 0.0:
+                    xe, ve, p11, p12, p21, p22 = _evaluate(
+                        contact, length, x, v, hx0, hv0, const[ri], har[ri], hai[ri], her[ri],
+                        hei[ri], omega, nu, sine, pca, psa, pce, pse, zeta, damped)
+                    evaluations += 1
+                else:
+                    xe, ve, p11, p12, p21, p22 = x, v, 1.0, 0.0, 0.0, 1.0
+                # bound on |x''| over the segment
+                if contact:
+                    dx = x - hx0 - const[ri]
+                    dv = v - hv0
+                    m = math.sqrt(1.0 + two_zeta * two_zeta) * math.sqrt(dx * dx + dv * dv)
+                else:
+                    m = abs(const[ri] - two_zeta * (v - hv0))
+                m += forced[ri]
+                # certify [0, length] left to right; find the first crossing
+                root = -1.0
+                boundary = 0.0
+                if crossings < MAX_CROSSINGS_PER_STEP and length > 0.0:
+                    top = 0
+                    st_a[0], st_b[0], st_xa[0], st_va[0] = 0.0, length, x, v
+                    st_xb[0], st_vb[0], st_d[0] = xe, ve, 0
+                    while top >= 0:
+                        a, bb = st_a[top], st_b[top]
+                        xa, va, xb, vb, depth = st_xa[top], st_va[top], st_xb[top], st_vb[top], st_d[top]
+                        top -= 1
+                        span = bb - a
+                        deep = depth >= MAX_DEPTH
+                        if region == 1:
+                            verdict = _verdict(xa - 1.0, xb - 1.0, va, vb, m, span, deep)
+                            side = 1.0
+                        elif region == -1:
+                            verdict = _verdict(-1.0 - xa, -1.0 - xb, -va, -vb, m, span, deep)
+                            side = -1.0
+                        else:
+                            up = _verdict(1.0 - xa, 1.0 - xb, -va, -vb, m, span, deep)
+                            low = _verdict(xa + 1.0, xb + 1.0, va, vb, m, span, deep)
+                            if up == 0 and low == 0:
+                                verdict = 0
+                            elif up == 1 and low == 0:
+                                verdict, side = 1, 1.0
+                            elif low == 1 and up == 0:
+                                verdict, side = 1, -1.0
+                            else:
+                                verdict = 2
+                        if verdict == 0:
+                            continue
+                        if verdict == 1:
+                            # Newton on the closed form, safeguarded by bisection
+                            boundary = side
+                            sign = 1.0 if (region == 1 or (region == 0 and side < 0.0)) else -1.0
+                            lo, hi = a, bb
+                            ga = sign * (xa - boundary)
+                            gb = sign * (xb - boundary)
+                            r = a + span * ga / (ga - gb)
+                            for _it in range(60):
+                                xr, vr, _, _, _, _ = _evaluate(
+                                    contact, r, x, v, hx0, hv0, const[ri], har[ri], hai[ri],
+                                    her[ri], hei[ri], omega, nu, sine, pca, psa, pce, pse,
+                                    zeta, damped)
+                                evaluations += 1
+                                g = sign * (xr - boundary)
+                                if g == 0.0:
+                                    break
+                                if g > 0.0:
+                                    lo = r
+                                else:
+                                    hi = r
+                                slope = sign * vr
+                                rn = r - g / slope if slope != 0.0 else 0.5 * (lo + hi)
+                                if not (lo < rn < hi):
+                                    rn = 0.5 * (lo + hi)
+                                if abs(rn - r) <= 2e-16 * h or hi - lo <= 4e-16 * h:
+                                    r = rn
+                                    break
+                                r = rn
+                            root = r
+                            break
+                        mid = 0.5 * (a + bb)
+                        xm, vm, _, _, _, _ = _evaluate(
+                            contact, mid, x, v, hx0, hv0, const[ri], har[ri], hai[ri], her[ri],
+                            hei[ri], omega, nu, sine, pca, psa, pce, pse, zeta, damped)
+                        evaluations += 1
+                        top += 1
+                        st_a[top], st_b[top], st_xa[top], st_va[top] = mid, bb, xm, vm
+                        st_xb[top], st_vb[top], st_d[top] = xb, vb, depth + 1
+                        top += 1
+                        st_a[top], st_b[top], st_xa[top], st_va[top] = a, mid, xa, va
+                        st_xb[top], st_vb[top], st_d[top] = xm, vm, depth + 1
+                if root < 0.0:
+                    if with_tangent:
+                        tu, tv = p11 * tu + p12 * tv, p21 * tu + p22 * tv
+                    x, v = xe, ve
+                    break
+                # the crossing: state on the boundary, phases moved on, new region
+                xr, vr, p11, p12, p21, p22 = _evaluate(
+                    contact, root, x, v, hx0, hv0, const[ri], har[ri], hai[ri], her[ri],
+                    hei[ri], omega, nu, sine, pca, psa, pce, pse, zeta, damped)
+                evaluations += 1
+                located += 1
+                crossings += 1
+                if with_tangent:
+                    tu, tv = p11 * tu + p12 * tv, p21 * tu + p22 * tv
+                x, v = boundary, vr
+                co, so = math.cos(omega * root), math.sin(omega * root)
+                pca, psa = pca * co - psa * so, psa * co + pca * so
+                co, so = math.cos(nu * root), math.sin(nu * root)
+                pce, pse = pce * co - pse * so, pse * co + pce * so
+                piece_start += root
+                whole = False
+                if region == 0:
+                    region = 1 if boundary > 0.0 else -1
+                    if region == 1:
+                        drive += 1
+                    else:
+                        back += 1
+                else:
+                    region = 0
+        # round-off at a tangency may leave x just outside: the region follows x
+        if region == 0 and x > 1.0:
+            region = 1
+            drive += 1
+        elif region == 0 and x < -1.0:
+            region = -1
+            back += 1
+        elif region == 1 and x < 1.0 or region == -1 and x > -1.0:
+            region = 0
+        if not (abs(x) < 1e150 and abs(v) < 1e150):
+            status = STATUS_NONFINITE
+            break
+        k = k1
+        done += 1
+        ca, sa, ce, se = ca1, sa1, ce1, se1
+
+        w = two_zeta * v + (0.0 if region == 0 else x - region)
+        peak = max(peak, abs(w))
+        sum_sq += w * w
+        min_x = min(min_x, x)
+        max_x = max(max_x, x)
+
+        to_sample -= 1
+        if to_sample == 0:
+            to_sample = decimation
+            samples[0, n_samples] = k * h / w_n
+            samples[1, n_samples] = x
+            samples[2, n_samples] = v
+            samples[3, n_samples] = w
+            samples[4, n_samples] = x * b
+            samples[5, n_samples] = v * b * w_n
+            samples[6, n_samples] = w * force_scale
+            n_samples += 1
+        to_strobe -= 1
+        if to_strobe == 0:
+            to_strobe = steps_per_strobe
+            strobes[0, n_strobes] = k * h / w_n
+            strobes[1, n_strobes] = x
+            strobes[2, n_strobes] = v
+            n_strobes += 1
+            if with_tangent:
+                norm = math.sqrt(tu * tu + tv * tv)
+                log_growth += math.log(norm)
+                tu /= norm
+                tv /= norm
+        if jump_at_end:
+            v += junction_jump
+
+    state[S_U] = x
+    state[S_V] = v
+    state[S_TANGENT_U] = tu
+    state[S_TANGENT_V] = tv
+    state[S_LOG_GROWTH] = log_growth
+    clock[K_STEP] = k
+    clock[K_REGION] = region
+    float_stats[F_PEAK] = peak
+    float_stats[F_SUM_SQUARES] = sum_sq
+    float_stats[F_MIN_X] = min_x
+    float_stats[F_MAX_X] = max_x
+    int_stats[I_DRIVE_IMPACTS] = drive
+    int_stats[I_BACK_IMPACTS] = back
+    int_stats[I_SAMPLES] = n_samples
+    int_stats[I_STROBES] = n_strobes
+    int_stats[I_STEPS] = done
+    int_stats[I_EVALUATIONS] = evaluations
+    int_stats[I_CROSSINGS] = located
+    return status
