@@ -34,7 +34,7 @@ def side_of(value, b):
 def _segmented(rhs, y0, t_end, deflection, b, junctions, atol):
     """Integrate with restarts at backlash crossings and at TE junctions."""
     t, y, side = 0.0, np.asarray(y0, float), side_of(deflection(0.0, y0), b)
-    pieces = []
+    pieces, impacts = [], {1: 0, -1: 0}
     for stop in [j for j in junctions if 0 < j < t_end] + [t_end]:
         while t < stop:
             # Only the exits of the current side, with their direction, so that a
@@ -54,9 +54,11 @@ def _segmented(rhs, y0, t_end, deflection, b, junctions, atol):
                 sol = solve_ivp(lambda tt, yy: rhs(tt, yy, side), (t, sol.t[-1]), y,
                                 method='DOP853', rtol=RTOL, atol=atol, dense_output=True)
                 side = exits[fired][0] if side == 0 else 0
+                if side:
+                    impacts[side] += 1
             pieces.append(sol)
             t, y = sol.t[-1], sol.y[:, -1]
-    return pieces
+    return pieces, impacts
 
 
 def reduced(params, derived, amplitude, t_end, x0, xdot0):
@@ -107,7 +109,7 @@ def two_body(params, derived, amplitude, t_end, x0, xdot0):
 def _dense(rhs, y0, t_end, deflection, b, params, atol, component=None):
     junctions = (list(np.arange(1, int(t_end * params.mesh_frequency) + 1) / params.mesh_frequency)
                  if params.te_kind == 'parabolic' else [])
-    pieces = _segmented(rhs, y0, t_end, deflection, b, junctions, atol)
+    pieces, impacts = _segmented(rhs, y0, t_end, deflection, b, junctions, atol)
 
     def delta(t):
         t = np.atleast_1d(t)
@@ -117,4 +119,5 @@ def _dense(rhs, y0, t_end, deflection, b, params, atol, component=None):
             y = piece.sol(ti)
             out[i] = component(ti, y)[0] if component else deflection(ti, y)
         return out
+    delta.drive_impacts, delta.back_impacts = impacts[1], impacts[-1]   # entries into contact
     return delta
