@@ -26,10 +26,10 @@ def test_simulate_writes_the_named_arrays_and_a_summary(tmp_path):
     arrays = np.load(out)
     assert set(arrays.files) == set(ARRAY_NAMES)
     # the saved run is what the core computes for the same settings
-    rig = LappingRig(load_preset('paper-regimes'))
+    rig = LappingRig(load_preset('paper-regimes'), sample_rate=1e6)   # the step serves 1 MHz
     rig.amplitude = 10.0
     rig.advance(rig.steps_for(0.05))
-    decimation = round(1 / (1e6 * rig.grid.step_seconds))
+    decimation = rig.decimation_for(1e6)
     chunk = rig.advance(rig.steps_for(0.01), decimation=decimation)
     np.testing.assert_array_equal(arrays['force'], chunk.force)
     np.testing.assert_allclose(arrays['deflection'], arrays['x'] * 0.05e-3, rtol=1e-15)
@@ -54,12 +54,17 @@ def test_every_subcommand_has_help():
 
 
 def test_bench_ends_with_a_machine_readable_line():
-    last = lapping_sim('bench', '--rounds', '1').stdout.strip().splitlines()[-1]
-    figures = dict(item.split('=') for item in last.split())
+    result = lapping_sim('bench', '--rounds', '1')
+    figures = dict(item.split('=') for item in result.stdout.strip().splitlines()[-1].split())
     assert set(figures) == {'kernel_ns_per_step', 'scipy_ns_per_step', 'ratio',
-                            'sim_seconds_per_wall_second'}
+                            'sim_seconds_per_wall_second', 'exact_sim_seconds_per_wall_second',
+                            'speedup'}
     assert float(figures['ratio']) == pytest.approx(
         float(figures['scipy_ns_per_step']) / float(figures['kernel_ns_per_step']), rel=1e-3)
+    assert float(figures['speedup']) == pytest.approx(
+        float(figures['exact_sim_seconds_per_wall_second'])
+        / float(figures['sim_seconds_per_wall_second']), rel=1e-3)
+    assert 'round 1/1: rk4' in result.stderr
 
 
 def test_sweep_writes_diagram_and_data_with_regimes_from_the_data(tmp_path):

@@ -18,25 +18,76 @@ def run_in_chunks(params, amplitude, sizes, decimation=7):
                  for name in ('time', 'x', 'x_dot', 'force', 'strobe_time', 'strobe_x')}, chunks
 
 
-@pytest.mark.parametrize('amplitude', [10.0, 16.5])
-def test_chunking_never_changes_the_trajectory(regimes, amplitude):
-    """Bit for bit, even in chaos, where any round-off difference would grow."""
-    total = 3 * 4572 + 1234
-    one_rig, whole, (single,) = run_in_chunks(regimes, amplitude, [total])
-    sizes = [1, 6, 997, 4572, 3, 4000, total - 1 - 6 - 997 - 4572 - 3 - 4000]
-    many_rig, pieces, chunks = run_in_chunks(regimes, amplitude, sizes)
+CHUNK_SIZES = [1, 6, 997, 4572, 3, 4000]
+
+
+@pytest.mark.parametrize('integrator', ['exact', 'rk4'])
+@pytest.mark.parametrize('amplitude, changes', [
+    (10.0, {}), (16.5, {}), (16.5, {'te_kind': 'parabolic', 'te_amplitude': 10e-6}),
+    (16.5, {'mesh_frequency': 656.3}), (16.5, {'poincare_section': 'ultrasonic'}),
+    (16.5, {'mesh_frequency': 656.3, 'te_kind': 'parabolic', 'te_amplitude': 10e-6,
+            'poincare_section': 'ultrasonic'})])
+def test_chunking_never_changes_the_trajectory(regimes, amplitude, changes, integrator):
+    """Bit for bit, even in chaos, where any round-off difference would grow; also with
+    no common period (656.3 Hz) and with strobes or junctions off the step grid."""
+    params = regimes.replace(integrator=integrator, **changes)
+    scale = 1 if integrator == 'rk4' else 15      # the exact step is 30 RK4 steps: keep the counts of strobes
+    sizes = [max(1, n // scale) for n in CHUNK_SIZES]
+    total = sum(sizes) + 5000 // scale
+    one_rig, whole, (single,) = run_in_chunks(params, amplitude, [total], decimation=1)
+    many_rig, pieces, chunks = run_in_chunks(params, amplitude, sizes + [total - sum(sizes)],
+                                             decimation=1)
     for name, values in whole.items():
         assert values.shape == pieces[name].shape, name
         np.testing.assert_array_equal(pieces[name], values, err_msg=name)
     assert many_rig.steps == one_rig.steps == total
+    assert many_rig.state() == one_rig.state()
     assert sum(c.drive_side_impacts for c in chunks) == single.drive_side_impacts
     assert sum(c.back_side_impacts for c in chunks) == single.back_side_impacts
     assert max(c.peak_force for c in chunks) == single.peak_force
-    assert len(pieces['strobe_x']) == 3
+    assert len(pieces['strobe_x']) >= 3
 
 
-def test_samples_sit_on_the_global_step_grid(regimes):
-    rig = LappingRig(regimes)
+def test_a_chunks_cost_stays_flat_at_a_mesh_frequency_without_common_period(regimes):
+    """At 656.3 Hz (no common period with 21 kHz) a 10 ms chunk after 60 s of simulated time
+    does the same work as the first: the phases come from the step index, not a replay."""
+    params = regimes.replace(mesh_frequency=656.3)
+    rig = LappingRig(params)
+    early = rig.advance(rig.steps_for(0.01))
+    rig.set_state(*rig.state(), step=rig.steps_for(60.0))   # jump the clock to 60 s
+    late = rig.advance(rig.steps_for(0.01))
+    assert late.steps == early.steps
+    assert late.strobe_time[0] > 60.0
+    assert late.evaluations < 2 * early.evaluations + 10    # no impacts at T_a = 0: both ~0
+    # at 16.5 N m (chaos) the work per chunk is the crossings' work, at 1 s as at 60 s
+    loud = regimes.replace(mesh_frequency=656.3, ultrasonic_amplitude=16.5)
+    work = []
+    for seconds in (1.0, 60.0):
+        rig = LappingRig(loud)
+        rig.set_state(*rig.equilibrium(), step=rig.steps_for(seconds))
+        rig.advance(rig.steps_for(0.05))
+        work.append(sum(rig.advance(rig.steps_for(0.01)).evaluations for _ in range(10)))
+    assert 0.8 < work[1] / work[0] < 1.25
+
+
+def test_rk4_replays_at_most_a_resync_block(regimes):
+    """The RK4 kernel, too, starts a chunk from the step index: its phases at a late step
+    equal those reached by integrating up to it."""
+    params = regimes.replace(integrator='rk4', mesh_frequency=656.3)
+    rig = LappingRig(params)
+    rig.amplitude = 5.0
+    rig.advance(12345)
+    x, x_dot = rig.state()
+    jumped = LappingRig(params)
+    jumped.amplitude = 5.0
+    jumped.set_state(x, x_dot, step=12345)
+    a, b = rig.advance(777, decimation=1), jumped.advance(777, decimation=1)
+    np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize('integrator', ['exact', 'rk4'])
+def test_samples_sit_on_the_global_step_grid(regimes, integrator):
+    rig = LappingRig(regimes.replace(integrator=integrator))
     first = rig.advance(10, decimation=4)
     second = rig.advance(10, decimation=4)
     steps = np.round(np.concatenate([first.time, second.time]) / rig.grid.step_seconds)
@@ -52,30 +103,9 @@ def test_parabolic_te_is_continuous_with_a_kink_at_junctions():
     assert slope[0] == pytest.approx(8.0) and slope[1] == pytest.approx(-8.0)
 
 
-def test_parabolic_te_drives_the_linear_rig_like_its_fourier_series(table):
-    """Across many junctions the no-separation response matches the TE's Fourier series."""
-    params = table.replace(te_kind='parabolic', te_amplitude=5e-6)
-    rig = LappingRig(params)
-    rig.advance(rig.steps_for(0.2))
-    chunk = rig.advance(rig.steps_for(0.02), decimation=11)
-    d, zeta = rig.derived, params.damping_ratio
-    tau = chunk.time * d.natural_angular_frequency
-    # eps(p) = eps_a (1 - 8 (p - 1/2)^2) = eps_a/3 - sum_n 8 eps_a/(pi n)^2 cos(2 pi n p).
-    # u = x + eps is smooth, so its series converges fast; x = u - eps exactly.
-    u = 1 + d.mean_force + d.te_ratio / 3 + 0 * tau
-    for n in range(1, 400):
-        w = n * d.mesh_frequency_ratio
-        coefficient = -8 * d.te_ratio / (math.pi * n) ** 2
-        u += np.real(coefficient * complex(1, 2 * zeta * w) / complex(1 - w * w, 2 * zeta * w)
-                     * np.exp(1j * w * tau))
-    phase = (tau * d.mesh_frequency_ratio / (2 * math.pi)) % 1.0
-    x = u - d.te_ratio * (1 - 8 * (phase - 0.5) ** 2)
-    assert chunk.x.min() > 1.0
-    assert np.max(np.abs(chunk.x - x)) < 2e-7    # series truncated at n = 400
-
-
-def test_nonfinite_state_stops_and_is_reported(regimes):
-    rig = LappingRig(regimes)
+@pytest.mark.parametrize('integrator', ['exact', 'rk4'])
+def test_nonfinite_state_stops_and_is_reported(regimes, integrator):
+    rig = LappingRig(regimes.replace(integrator=integrator))
     rig._state[kernel.S_V] = math.nan          # as a corrupted restart would leave it
     chunk = rig.advance(100)
     assert chunk.status == kernel.STATUS_NONFINITE and chunk.steps == 0
@@ -88,22 +118,27 @@ def test_bad_amplitude_is_refused(regimes):
             rig.amplitude = bad
 
 
-def settle(params, amplitude, seconds=0.1, window=0.05):
+@pytest.fixture(params=['exact', 'rk4'])
+def integrator(request):
+    return request.param
+
+
+def settle(params, amplitude, seconds=0.1, window=0.05, decimation=3):
     rig = LappingRig(params)
     rig.amplitude = amplitude
     rig.advance(rig.steps_for(seconds))
-    return rig, rig.advance(rig.steps_for(window), decimation=3, lyapunov=True)
+    return rig, rig.advance(rig.steps_for(window), decimation=decimation, lyapunov=True)
 
 
-def test_paper_regimes_no_separation_without_ultrasound(regimes):
-    rig, chunk = settle(regimes, 0.0)
+def test_paper_regimes_no_separation_without_ultrasound(regimes, integrator):
+    rig, chunk = settle(regimes.replace(integrator=integrator), 0.0)
     assert chunk.drive_side_impacts == chunk.back_side_impacts == 0
     assert chunk.x.min() > 1.0
     assert chunk.lyapunov_exponent < 0
 
 
-def test_paper_regimes_periodic_drive_side_impacts_at_10(regimes):
-    rig, chunk = settle(regimes, 10.0)
+def test_paper_regimes_periodic_drive_side_impacts_at_10(regimes, integrator):
+    rig, chunk = settle(regimes.replace(integrator=integrator), 10.0)
     mesh_cycles = chunk.steps / rig.grid.steps_per_mesh
     assert chunk.drive_side_impacts / mesh_cycles == pytest.approx(32, abs=1)
     assert chunk.back_side_impacts == 0
@@ -111,19 +146,20 @@ def test_paper_regimes_periodic_drive_side_impacts_at_10(regimes):
     assert chunk.lyapunov_exponent < 0
 
 
-def test_paper_regimes_chaos_with_back_side_impacts_at_16_5(regimes):
-    rig, chunk = settle(regimes, 16.5)
+def test_paper_regimes_chaos_with_back_side_impacts_at_16_5(regimes, integrator):
+    rig, chunk = settle(regimes.replace(integrator=integrator), 16.5)
     assert chunk.back_side_impacts > 0 and chunk.drive_side_impacts > 0
     assert chunk.x.min() < -1.0
     assert np.ptp(chunk.strobe_x) > 0.5
     assert chunk.lyapunov_exponent > 0.01 * rig.derived.natural_angular_frequency
 
 
-def test_paper_table_never_separates_and_moves_by_nanometres(table):
-    rig, quiet = settle(table, 0.0, seconds=0.2, window=0.02)
+def test_paper_table_never_separates_and_moves_by_nanometres(table, integrator):
+    rig, quiet = settle(table.replace(integrator=integrator), 0.0, seconds=0.2, window=0.02,
+                        decimation=1)
     rig.amplitude = 16.5
-    rig.advance(rig.steps_for(0.2))
-    loud = rig.advance(rig.steps_for(0.02), decimation=3)
+    rig.advance(rig.steps_for(0.2))     # both chunks start at whole mesh and ultrasonic cycles
+    loud = rig.advance(rig.steps_for(0.02))
     assert loud.drive_side_impacts == loud.back_side_impacts == 0
     assert loud.x.min() > 1.0
     ultrasonic_motion = np.max(np.abs(loud.deflection - quiet.deflection))

@@ -59,9 +59,37 @@ def test_bad_parameter_names_itself(name, value, words):
     assert name in str(caught.value) and words in str(caught.value)
 
 
-def test_incommensurate_frequencies_are_refused():
-    with pytest.raises(ParameterError, match='mesh_frequency'):
-        RigParameters(mesh_frequency=21000 / math.pi)
+def test_any_mesh_frequency_is_accepted_and_the_common_section_names_itself():
+    for mesh in (656.3, 1.2345, 21000 / math.pi):
+        RigParameters(mesh_frequency=mesh)          # mesh section: exists for any f_e
+        RigParameters(mesh_frequency=mesh, poincare_section='ultrasonic')
+    with pytest.raises(ParameterError) as caught:
+        RigParameters(mesh_frequency=21000 / math.pi, poincare_section='common')
+    assert caught.value.name == 'poincare_section' and 'common period' in str(caught.value)
+
+
+@pytest.mark.parametrize('section, period', [
+    ('mesh', 1 / 656.25), ('ultrasonic', 1 / 21000), ('common', 1 / 656.25)])
+def test_the_strobe_period_follows_the_section(regimes, section, period):
+    assert derive(regimes.replace(poincare_section=section)).strobe_period == pytest.approx(
+        period, rel=1e-12)
+
+
+def test_common_section_of_a_long_common_period():
+    # 21000 / 1.2345 = 14000000 / 823: the common period is 823 mesh cycles
+    d = derive(RigParameters(mesh_frequency=1.2345, poincare_section='common'))
+    assert (d.mesh_per_strobe, d.ultrasonic_per_strobe) == (823, 14000000)
+    assert d.strobe_period == pytest.approx(823 / 1.2345)
+    with pytest.raises(ParameterError, match='poincare_section'):
+        RigParameters(mesh_frequency=656.3, poincare_section='common')
+
+
+def test_integrator_and_section_are_parameters_with_choices():
+    info = {p.name: p for p in parameter_info()}
+    assert info['integrator'].choices == ('exact', 'rk4') and info['integrator'].default == 'exact'
+    assert info['poincare_section'].default == 'mesh'
+    with pytest.raises(ParameterError, match='integrator'):
+        RigParameters(integrator='euler')
 
 
 def test_strings_are_coerced_or_refused():

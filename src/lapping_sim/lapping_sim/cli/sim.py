@@ -66,9 +66,12 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     figures = bench.run(load_preset(args.preset), args.amplitude, args.rounds, _log)
-    print(f'kernel {figures["kernel_ns_per_step"]:.1f} ns/step, scipy RK45 '
-          f'{figures["scipy_ns_per_step"]:.0f} ns/step, ratio {figures["ratio"]:.0f}, '
-          f'{figures["sim_seconds_per_wall_second"]:.1f} simulated s per wall s ({args.preset})')
+    print(f'T_a={args.amplitude:g} N m ({args.preset}), samples at 100 kHz: rk4 '
+          f'{figures["sim_seconds_per_wall_second"]:.2f}, exact '
+          f'{figures["exact_sim_seconds_per_wall_second"]:.2f} simulated s per wall s, '
+          f'speedup {figures["speedup"]:.1f}x; rk4 kernel {figures["kernel_ns_per_step"]:.1f} '
+          f'ns/step against scipy RK45 {figures["scipy_ns_per_step"]:.0f} ns/step, '
+          f'ratio {figures["ratio"]:.0f}')
     print(' '.join(f'{k}={v:.4g}' for k, v in figures.items()))
     return 0
 
@@ -140,8 +143,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--window', type=float, default=1.7, help='simulated seconds analysed per point')
     p.add_argument('--out', default='sweep', help='output directory (default ./sweep)')
     p.set_defaults(func=cmd_sweep)
-    p = sub.add_parser('bench', help='kernel ns per step against scipy RK45, side by side',
-                       description='Measure the kernel against scipy solve_ivp RK45 in one run.')
+    p = sub.add_parser('bench', help='exact against RK4 integrator (and scipy RK45), side by side',
+                       description='Measure the exact and RK4 integrators, and the RK4 kernel '
+                                   'against scipy solve_ivp RK45, alternating in one run.')
     p.add_argument('--preset', default=DEFAULT_PRESET, choices=preset_names())
     p.add_argument('--amplitude', type=float, default=10.0, help='T_a, N m (default 10: impacting)')
     p.add_argument('--rounds', type=int, default=3, help='alternating rounds (default 3)')

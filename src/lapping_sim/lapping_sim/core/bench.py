@@ -1,4 +1,5 @@
-"""Kernel speed against scipy's RK45 on the same equation, measured side by side."""
+"""Kernel speed, measured side by side in one run: the exact and RK4 integrators, and
+scipy's RK45 on the same equation."""
 
 from __future__ import annotations
 
@@ -10,14 +11,30 @@ from typing import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .params import RigParameters
+from .params import DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters
 from .rig import LappingRig
 
 
-def kernel_ns_per_step(params: RigParameters, amplitude: float, steps: int) -> float:
+def _timed_rig(params: RigParameters, amplitude: float) -> LappingRig:
     rig = LappingRig(params)
     rig.amplitude = amplitude
-    rig.advance(rig.grid.steps_per_strobe)    # compiled and past the first impacts
+    rig.advance(rig.steps_for(0.01))   # compiled and past the first impacts
+    return rig
+
+
+def sim_seconds_per_wall_second(params: RigParameters, amplitude: float, seconds: float,
+                                sample_rate: float = DEFAULT_PUBLISH_SAMPLE_RATE) -> float:
+    """Simulated seconds per wall second, keeping samples at sample_rate (as a node publishes)."""
+    rig = _timed_rig(params, amplitude)
+    decimation = rig.decimation_for(sample_rate)
+    steps = rig.steps_for(seconds)
+    start = time.perf_counter()
+    rig.advance(steps, decimation=decimation)
+    return steps * rig.grid.step_seconds / (time.perf_counter() - start)
+
+
+def kernel_ns_per_step(params: RigParameters, amplitude: float, steps: int) -> float:
+    rig = _timed_rig(params, amplitude)
     start = time.perf_counter()
     rig.advance(steps, decimation=steps + 1)  # no samples: the integration alone
     return (time.perf_counter() - start) / steps * 1e9
@@ -44,17 +61,25 @@ def scipy_ns_per_step(params: RigParameters, amplitude: float, seconds: float) -
 
 
 def run(params: RigParameters, amplitude: float = 10.0, rounds: int = 3,
-        write: Callable[[str], None] = print) -> dict[str, float]:
-    """Alternate kernel and scipy runs (the machine is noisy) and report medians."""
-    kernel_runs, scipy_runs = [], []
-    steps = 3_000_000
+        write: Callable[[str], None] = print, seconds: float = 0.5) -> dict[str, float]:
+    """Alternate the methods round by round (the machine is noisy) and report medians.
+
+    rk4 and exact: simulated s per wall s with samples kept at the default publishing
+    rate (100 kHz); the RK4 ns per step (no samples) against scipy RK45 as before.
+    """
+    rk4_params, exact_params = params.replace(integrator='rk4'), params.replace(integrator='exact')
+    rk4_steps = max(1, round(seconds / LappingRig(rk4_params).grid.step_seconds / 5))
+    kernel_runs, scipy_runs, rk4_runs, exact_runs = [], [], [], []
     for i in range(rounds):
-        kernel_runs.append(kernel_ns_per_step(params, amplitude, steps))
-        scipy_runs.append(scipy_ns_per_step(params, amplitude, 2e-3))
-        write(f'round {i + 1}/{rounds}: kernel {kernel_runs[-1]:.1f} ns/step, '
-              f'scipy RK45 {scipy_runs[-1]:.0f} ns/step')
+        kernel_runs.append(kernel_ns_per_step(rk4_params, amplitude, rk4_steps))
+        scipy_runs.append(scipy_ns_per_step(rk4_params, amplitude, 2e-3))
+        rk4_runs.append(sim_seconds_per_wall_second(rk4_params, amplitude, seconds / 5))
+        exact_runs.append(sim_seconds_per_wall_second(exact_params, amplitude, seconds))
+        write(f'round {i + 1}/{rounds}: rk4 {rk4_runs[-1]:.2f} and exact {exact_runs[-1]:.2f} '
+              f'simulated s per wall s (ratio {exact_runs[-1] / rk4_runs[-1]:.1f}); rk4 kernel '
+              f'{kernel_runs[-1]:.1f} ns/step, scipy RK45 {scipy_runs[-1]:.0f} ns/step')
     kernel_ns, scipy_ns = statistics.median(kernel_runs), statistics.median(scipy_runs)
-    step_seconds = LappingRig(params).grid.step_seconds
+    rk4, exact = statistics.median(rk4_runs), statistics.median(exact_runs)
     return {'kernel_ns_per_step': kernel_ns, 'scipy_ns_per_step': scipy_ns,
-            'ratio': scipy_ns / kernel_ns,
-            'sim_seconds_per_wall_second': step_seconds / (kernel_ns * 1e-9)}
+            'ratio': scipy_ns / kernel_ns, 'sim_seconds_per_wall_second': rk4,
+            'exact_sim_seconds_per_wall_second': exact, 'speedup': exact / rk4}

@@ -52,6 +52,8 @@ from .kernel import (F_MAX_X, F_MIN_X, F_PEAK, F_SUM_SQUARES, I_BACK_IMPACTS, I_
 
 MAX_CROSSINGS_PER_STEP = 16
 MAX_DEPTH = 48                # halvings of a step before an undecided interval is accepted
+MAX_SPLITS = 400              # halvings per segment (a budget: undecided beyond it is accepted)
+MAX_TERMS = 64                # Taylor terms at most (a step holds at most half a period)
 STACK = MAX_DEPTH + 2
 
 # Counters of the work done (int_stats slots after the kernel's own).
@@ -115,6 +117,44 @@ def _evaluate(contact, t, x0, v0, hx0, hv0, const, har, hai, her, hei, omega, nu
 
 
 @njit(cache=True, inline='always')
+def _taylor(series_x, series_v, n_terms, x0, v0, const, kappa, two_zeta, fa, omega, ca, sa, ae, nu,
+            ce, se):
+    """Taylor coefficients of x (series_x) and x' (series_v) at a segment start, from the equation:
+    x^(n+2) = F^(n) - 2 zeta x^(n+1) - kappa x^(n), the forcing's derivatives in closed form."""
+    d0, d1 = x0, v0
+    inv = 1.0
+    pa = 1.0
+    pe = 1.0
+    for n in range(n_terms):
+        series_x[n] = d0 * inv
+        q = n % 4
+        if q == 0:
+            ha, he = sa, se
+        elif q == 1:
+            ha, he = ca, ce
+        elif q == 2:
+            ha, he = -sa, -se
+        else:
+            ha, he = -ca, -ce
+        f = fa * pa * ha + ae * pe * he + (const if n == 0 else 0.0)
+        d0, d1 = d1, f - two_zeta * d1 - kappa * d0
+        pa *= omega
+        pe *= nu
+        inv /= n + 1
+    for n in range(n_terms - 1):
+        series_v[n] = (n + 1) * series_x[n + 1]
+    series_v[n_terms - 1] = 0.0
+
+
+@njit(cache=True, inline='always')
+def _horner(coef, n_terms, t):
+    value = coef[n_terms - 1]
+    for i in range(n_terms - 2, -1, -1):
+        value = value * t + coef[i]
+    return value
+
+
+@njit(cache=True, inline='always')
 def _verdict(ga, gb, da, db, m, length, deep):
     """0: no crossing on the interval, 1: exactly one (g from > 0 to <= 0), 2: undecided.
 
@@ -127,8 +167,12 @@ def _verdict(ga, gb, da, db, m, length, deep):
         if ga > 0.0 and (high_slope < 0.0 or deep):
             return 1
         return 0 if (deep or ga < 0.0) else 2
-    if ga < 0.0 or min(ga, gb) > 0.125 * m * length * length or low_slope > 0.0 \
-            or high_slope < 0.0 or deep:
+    # |g''| <= m: g lies above the parabolas from each end (concave: their minimum on
+    # their half of the interval is at an end of it), above its chord minus m L^2/8, and
+    # a monotone g stays between its end values
+    curve = 0.125 * m * length * length
+    if ga < 0.0 or min(ga, gb) > curve or low_slope > 0.0 or high_slope < 0.0 or deep or min(
+            ga + 0.5 * da * length, gb - 0.5 * db * length) > curve:
         return 0
     return 2
 
@@ -210,6 +254,15 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     st_xb = np.empty(STACK)
     st_vb = np.empty(STACK)
     st_d = np.empty(STACK, dtype=np.int64)
+    # Taylor polynomial of x on a segment, for crossing search: terms until the
+    # remainder over a whole step is below 1e-18 (rho bounds the growth per derivative)
+    coef = np.zeros(MAX_TERMS)
+    dcoef = np.zeros(MAX_TERMS)
+    rho = (max(1.0, omega, nu) + two_zeta) * h
+    n_terms, term = 1, 1.0
+    while n_terms < MAX_TERMS and (term > 1e-18 or n_terms < 6):
+        term *= rho / n_terms
+        n_terms += 1
 
     x = state[S_U]
     v = state[S_V]
@@ -242,6 +295,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     done = 0
 
     for _ in range(n_steps):
+        if not (abs(x) < 1e150 and abs(v) < 1e150):
+            status = STATUS_NONFINITE
+            break
         k1 = k + 1
         if k1 % RESYNC_STEPS == 0:
             ca1, sa1 = cos_sin_at(k1, cycles_a)
@@ -288,6 +344,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                 hx0 = har[ri] * psa + hai[ri] * pca + her[ri] * pse + hei[ri] * pce
                 hv0 = (omega * (har[ri] * pca - hai[ri] * psa)
                        + nu * (her[ri] * pce - hei[ri] * pse))
+                built = False
                 if whole:
                     dx = x - hx0
                     dv = v - hv0
@@ -299,9 +356,13 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     ve = f[2] * dx + f[3] * dv + hv1 + const[ri] * f[5]
                     p11, p12, p21, p22 = f[0], f[1], f[2], f[3]
                 elif length > 0.0:
-                    xe, ve, p11, p12, p21, p22 = _evaluate(
-                        contact, length, x, v, hx0, hv0, const[ri], har[ri], hai[ri], her[ri],
-                        hei[ri], omega, nu, sine, pca, psa, pce, pse, zeta, damped)
+                    _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0,
+                            two_zeta, fa, omega, pca, psa, te_force, nu, pce, pse)
+                    built = True
+                    xe = _horner(coef, n_terms, length)
+                    ve = _horner(dcoef, n_terms, length)
+                    if with_tangent:
+                        p11, p12, p21, p22, _, _ = _transition(contact, length, zeta, damped)
                     evaluations += 1
                 else:
                     xe, ve, p11, p12, p21, p22 = x, v, 1.0, 0.0, 0.0, 1.0
@@ -317,6 +378,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                 root = -1.0
                 boundary = 0.0
                 if crossings < MAX_CROSSINGS_PER_STEP and length > 0.0:
+                    splits = 0
                     top = 0
                     st_a[0], st_b[0], st_xa[0], st_va[0] = 0.0, length, x, v
                     st_xb[0], st_vb[0], st_d[0] = xe, ve, 0
@@ -325,7 +387,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         xa, va, xb, vb, depth = st_xa[top], st_va[top], st_xb[top], st_vb[top], st_d[top]
                         top -= 1
                         span = bb - a
-                        deep = depth >= MAX_DEPTH
+                        deep = depth >= MAX_DEPTH or splits >= MAX_SPLITS
                         if region == 1:
                             verdict = _verdict(xa - 1.0, xb - 1.0, va, vb, m, span, deep)
                             side = 1.0
@@ -353,11 +415,14 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             ga = sign * (xa - boundary)
                             gb = sign * (xb - boundary)
                             r = a + span * ga / (ga - gb)
+                            if not built:
+                                _taylor(coef, dcoef, n_terms, x, v, const[ri],
+                                        1.0 if contact else 0.0, two_zeta, fa, omega, pca, psa,
+                                        te_force, nu, pce, pse)
+                                built = True
                             for _it in range(60):
-                                xr, vr, _, _, _, _ = _evaluate(
-                                    contact, r, x, v, hx0, hv0, const[ri], har[ri], hai[ri],
-                                    her[ri], hei[ri], omega, nu, sine, pca, psa, pce, pse,
-                                    zeta, damped)
+                                xr = _horner(coef, n_terms, r)
+                                vr = _horner(dcoef, n_terms, r)
                                 evaluations += 1
                                 g = sign * (xr - boundary)
                                 if g == 0.0:
@@ -366,8 +431,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                     lo = r
                                 else:
                                     hi = r
-                                slope = sign * vr
-                                rn = r - g / slope if slope != 0.0 else 0.5 * (lo + hi)
+                                rate = sign * vr
+                                rn = r - g / rate if rate != 0.0 else 0.5 * (lo + hi)
                                 if not (lo < rn < hi):
                                     rn = 0.5 * (lo + hi)
                                 if abs(rn - r) <= 2e-16 * h or hi - lo <= 4e-16 * h:
@@ -377,9 +442,13 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             root = r
                             break
                         mid = 0.5 * (a + bb)
-                        xm, vm, _, _, _, _ = _evaluate(
-                            contact, mid, x, v, hx0, hv0, const[ri], har[ri], hai[ri], her[ri],
-                            hei[ri], omega, nu, sine, pca, psa, pce, pse, zeta, damped)
+                        splits += 1
+                        if not built:
+                            _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0,
+                                    two_zeta, fa, omega, pca, psa, te_force, nu, pce, pse)
+                            built = True
+                        xm = _horner(coef, n_terms, mid)
+                        vm = _horner(dcoef, n_terms, mid)
                         evaluations += 1
                         top += 1
                         st_a[top], st_b[top], st_xa[top], st_va[top] = mid, bb, xm, vm
@@ -393,19 +462,18 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     x, v = xe, ve
                     break
                 # the crossing: state on the boundary, phases moved on, new region
-                xr, vr, p11, p12, p21, p22 = _evaluate(
-                    contact, root, x, v, hx0, hv0, const[ri], har[ri], hai[ri], her[ri],
-                    hei[ri], omega, nu, sine, pca, psa, pce, pse, zeta, damped)
-                evaluations += 1
+                vr = _horner(dcoef, n_terms, root)
                 located += 1
                 crossings += 1
                 if with_tangent:
+                    p11, p12, p21, p22, _, _ = _transition(contact, root, zeta, damped)
                     tu, tv = p11 * tu + p12 * tv, p21 * tu + p22 * tv
                 x, v = boundary, vr
                 co, so = math.cos(omega * root), math.sin(omega * root)
                 pca, psa = pca * co - psa * so, psa * co + pca * so
-                co, so = math.cos(nu * root), math.sin(nu * root)
-                pce, pse = pce * co - pse * so, pse * co + pce * so
+                if sine:
+                    co, so = math.cos(nu * root), math.sin(nu * root)
+                    pce, pse = pce * co - pse * so, pse * co + pce * so
                 piece_start += root
                 whole = False
                 if region == 0:

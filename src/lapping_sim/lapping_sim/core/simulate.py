@@ -50,7 +50,12 @@ ARRAY_NAMES = ('time', 'deflection', 'deflection_rate', 'force', 'x', 'x_dot',
 
 def simulate(rig: LappingRig, duration: float, sample_rate: float, transient: float = 0.0,
              progress: Callable[[float], None] | None = None) -> Run:
-    """Integrate transient (discarded) then duration seconds at the rig's amplitude."""
+    """Integrate transient (discarded) then duration seconds at the rig's amplitude.
+
+    A sample rate finer than the exact step serves is served by a copy of the rig on a
+    finer step grid (the given rig is then left where it was)."""
+    if rig.params.integrator == 'exact' and sample_rate * rig.grid.step_seconds > 1 + 1e-9:
+        rig = rig.rebuilt(rig.params, sample_rate=sample_rate)
     decimation = rig.decimation_for(sample_rate)
     chunk_steps = max(1, rig.steps_for(CHUNK_SECONDS))
     phases = ((rig.steps_for(transient), False), (rig.steps_for(duration), True))

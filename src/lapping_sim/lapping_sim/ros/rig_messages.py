@@ -3,6 +3,7 @@
 import array
 import math
 
+import numpy as np
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection
@@ -18,8 +19,11 @@ def to_time(seconds):
 
 
 def doubles(values):
-    """array('d') is what the message setters take without a per-element check."""
-    return array.array('d', values.tobytes())
+    """array('d') is what the message setters take without a per-element check; filled
+    from the numpy buffer in one copy (no Python loop, no intermediate bytes)."""
+    out = array.array('d')
+    out.frombytes(np.ascontiguousarray(values, dtype=np.float64))
+    return out
 
 
 def chunk_messages(c, sequence, sample_period, frame_id, end_time):
