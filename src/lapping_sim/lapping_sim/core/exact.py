@@ -97,61 +97,39 @@ def _transition(contact, length, zeta, damped):
 
 
 @njit(cache=True, inline='always')
-def _evaluate(contact, t, x0, v0, hx0, hv0, const, har, hai, her, hei, omega, nu, sine,
-              ca0, sa0, ce0, se0, zeta, damped):
-    """State at offset t from a segment start (x0, v0, harmonic particular hx0, hv0 there)."""
-    p11, p12, p21, p22, kx, kv = _transition(contact, t, zeta, damped)
-    co, so = math.cos(omega * t), math.sin(omega * t)
-    ca, sa = ca0 * co - sa0 * so, sa0 * co + ca0 * so
-    hx = har * sa + hai * ca
-    hv = omega * (har * ca - hai * sa)
-    if sine:
-        cn, sn = math.cos(nu * t), math.sin(nu * t)
-        ce, se = ce0 * cn - se0 * sn, se0 * cn + ce0 * sn
-        hx += her * se + hei * ce
-        hv += nu * (her * ce - hei * se)
-    dx = x0 - hx0
-    dv = v0 - hv0
-    return (p11 * dx + p12 * dv + hx + const * kx, p21 * dx + p22 * dv + hv + const * kv,
-            p11, p12, p21, p22)
-
-
-@njit(cache=True, inline='always')
-def _taylor(series_x, series_v, n_terms, x0, v0, const, kappa, two_zeta, fa, omega, ca, sa, ae, nu,
-            ce, se):
-    """Taylor coefficients of x (series_x) and x' (series_v) at a segment start, from the equation:
-    x^(n+2) = F^(n) - 2 zeta x^(n+1) - kappa x^(n), the forcing's derivatives in closed form."""
-    d0, d1 = x0, v0
-    inv = 1.0
-    pa = 1.0
-    pe = 1.0
-    for n in range(n_terms):
-        series_x[n] = d0 * inv
-        q = n % 4
+def _taylor(series_x, series_v, n_terms, x0, v0, const, kappa, two_zeta, ca, sa, ce, se,
+            power_a, power_e, inverse_factorial):
+    """Taylor coefficients of x (series_x) and x' (series_v) at a segment start, from the
+    equation: x^(n+2) = F^(n) - 2 zeta x^(n+1) - kappa x^(n), the forcing's derivatives in
+    closed form (power_a[n] = Fa Omega^n, power_e[n] = eps nu^2 nu^n)."""
+    series_x[0] = x0
+    d0, d1 = v0, const + power_a[0] * sa + power_e[0] * se - two_zeta * v0 - kappa * x0
+    for n in range(1, n_terms):
+        series_x[n] = d0 * inverse_factorial[n]
+        q = n & 3
         if q == 0:
-            ha, he = sa, se
+            f = power_a[n] * sa + power_e[n] * se
         elif q == 1:
-            ha, he = ca, ce
+            f = power_a[n] * ca + power_e[n] * ce
         elif q == 2:
-            ha, he = -sa, -se
+            f = -(power_a[n] * sa + power_e[n] * se)
         else:
-            ha, he = -ca, -ce
-        f = fa * pa * ha + ae * pe * he + (const if n == 0 else 0.0)
+            f = -(power_a[n] * ca + power_e[n] * ce)
         d0, d1 = d1, f - two_zeta * d1 - kappa * d0
-        pa *= omega
-        pe *= nu
-        inv /= n + 1
     for n in range(n_terms - 1):
         series_v[n] = (n + 1) * series_x[n + 1]
     series_v[n_terms - 1] = 0.0
 
 
 @njit(cache=True, inline='always')
-def _horner(coef, n_terms, t):
-    value = coef[n_terms - 1]
+def _horner(series_x, series_v, n_terms, t):
+    """x and x' at t from their series: two independent chains in one loop."""
+    x = series_x[n_terms - 1]
+    v = series_v[n_terms - 1]
     for i in range(n_terms - 2, -1, -1):
-        value = value * t + coef[i]
-    return value
+        x = x * t + series_x[i]
+        v = v * t + series_v[i]
+    return x, v
 
 
 @njit(cache=True, inline='always')
@@ -263,6 +241,14 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     while n_terms < MAX_TERMS and (term > 1e-18 or n_terms < 6):
         term *= rho / n_terms
         n_terms += 1
+    power_a = np.empty(MAX_TERMS)
+    power_e = np.empty(MAX_TERMS)
+    inverse_factorial = np.empty(MAX_TERMS)
+    power_a[0], power_e[0], inverse_factorial[0] = fa, te_force, 1.0
+    for n in range(1, MAX_TERMS):
+        power_a[n] = power_a[n - 1] * omega
+        power_e[n] = power_e[n - 1] * nu
+        inverse_factorial[n] = inverse_factorial[n - 1] / n
 
     x = state[S_U]
     v = state[S_V]
@@ -348,19 +334,17 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                 if whole:
                     dx = x - hx0
                     dv = v - hv0
-                    f = full[ri]
+                    p11, p12, p21, p22 = full[ri, 0], full[ri, 1], full[ri, 2], full[ri, 3]
                     hx1 = har[ri] * sa1 + hai[ri] * ca1 + her[ri] * se1 + hei[ri] * ce1
                     hv1 = (omega * (har[ri] * ca1 - hai[ri] * sa1)
                            + nu * (her[ri] * ce1 - hei[ri] * se1))
-                    xe = f[0] * dx + f[1] * dv + hx1 + const[ri] * f[4]
-                    ve = f[2] * dx + f[3] * dv + hv1 + const[ri] * f[5]
-                    p11, p12, p21, p22 = f[0], f[1], f[2], f[3]
+                    xe = p11 * dx + p12 * dv + hx1 + const[ri] * full[ri, 4]
+                    ve = p21 * dx + p22 * dv + hv1 + const[ri] * full[ri, 5]
                 elif length > 0.0:
-                    _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0,
-                            two_zeta, fa, omega, pca, psa, te_force, nu, pce, pse)
+                    _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
+                            psa, pce, pse, power_a, power_e, inverse_factorial)
                     built = True
-                    xe = _horner(coef, n_terms, length)
-                    ve = _horner(dcoef, n_terms, length)
+                    xe, ve = _horner(coef, dcoef, n_terms, length)
                     if with_tangent:
                         p11, p12, p21, p22, _, _ = _transition(contact, length, zeta, damped)
                     evaluations += 1
@@ -416,13 +400,11 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             gb = sign * (xb - boundary)
                             r = a + span * ga / (ga - gb)
                             if not built:
-                                _taylor(coef, dcoef, n_terms, x, v, const[ri],
-                                        1.0 if contact else 0.0, two_zeta, fa, omega, pca, psa,
-                                        te_force, nu, pce, pse)
+                                _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
+                            psa, pce, pse, power_a, power_e, inverse_factorial)
                                 built = True
                             for _it in range(60):
-                                xr = _horner(coef, n_terms, r)
-                                vr = _horner(dcoef, n_terms, r)
+                                xr, vr = _horner(coef, dcoef, n_terms, r)
                                 evaluations += 1
                                 g = sign * (xr - boundary)
                                 if g == 0.0:
@@ -444,11 +426,10 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         mid = 0.5 * (a + bb)
                         splits += 1
                         if not built:
-                            _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0,
-                                    two_zeta, fa, omega, pca, psa, te_force, nu, pce, pse)
+                            _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
+                            psa, pce, pse, power_a, power_e, inverse_factorial)
                             built = True
-                        xm = _horner(coef, n_terms, mid)
-                        vm = _horner(dcoef, n_terms, mid)
+                        xm, vm = _horner(coef, dcoef, n_terms, mid)
                         evaluations += 1
                         top += 1
                         st_a[top], st_b[top], st_xa[top], st_va[top] = mid, bb, xm, vm
@@ -462,7 +443,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     x, v = xe, ve
                     break
                 # the crossing: state on the boundary, phases moved on, new region
-                vr = _horner(dcoef, n_terms, root)
+                _, vr = _horner(coef, dcoef, n_terms, root)
                 located += 1
                 crossings += 1
                 if with_tangent:

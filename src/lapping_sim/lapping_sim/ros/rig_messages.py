@@ -22,7 +22,7 @@ def doubles(values):
     """array('d') is what the message setters take without a per-element check; filled
     from the numpy buffer in one copy (no Python loop, no intermediate bytes)."""
     out = array.array('d')
-    out.frombytes(np.ascontiguousarray(values, dtype=np.float64))
+    out.frombytes(memoryview(np.ascontiguousarray(values, dtype=np.float64)).cast('B'))
     return out
 
 
