@@ -8,7 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-DECIMATION = 10          # published samples: every 10th RK4 step (3.3 us on paper-regimes)
+SAMPLE_RATE = 300e3      # Hz, published samples (3.3 us, 14 per ultrasonic cycle)
+DECIMATION = 1           # the rig's exact step is built to serve SAMPLE_RATE
 TRANSIENT_S = 0.2        # s simulated and discarded after each amplitude setting
 WINDOW_S = 1.55          # s analysed: 1017 strobes at 656.25 Hz (the 0-1 test needs 1000)
 NODE_SAMPLE_RATE = 20e3  # Hz, the simulator node's default publish_sample_rate (~1 sample per
@@ -80,7 +81,7 @@ def rig_run(amplitude: float, window_s: float = WINDOW_S, sample_rate: float | N
     """
     from lapping_sim.core.presets import load_preset
     from lapping_sim.core.rig import LappingRig
-    rig = LappingRig(load_preset('paper-regimes'))
+    rig = LappingRig(load_preset('paper-regimes'), sample_rate=SAMPLE_RATE)
     decimation = (DECIMATION if sample_rate is None
                   else max(1, round(1.0 / (sample_rate * rig.grid.step_seconds))))
     rig.amplitude = amplitude

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis_support import DECIMATION
+from analysis_support import DECIMATION, SAMPLE_RATE
 from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_INSUFFICIENT_DATA,
                                            REGIME_NO_SEPARATION, REGIME_PERIODIC_IMPACTS,
                                            REGIME_TRANSIENT)
@@ -20,7 +20,7 @@ class Feed:
     def __init__(self):
         from lapping_sim.core.presets import load_preset
         from lapping_sim.core.rig import LappingRig
-        self.rig = LappingRig(load_preset('paper-regimes'))
+        self.rig = LappingRig(load_preset('paper-regimes'), sample_rate=SAMPLE_RATE)
         self.analyser = Analyser(1.0 / self.rig.params.mesh_frequency)
         self.sequence = 0
 
