@@ -111,7 +111,7 @@ def test_reset_returns_to_the_initial_condition(rig, ros):
 @pytest.mark.parametrize('name, value', [
     ('backlash', -1.0),                 # outside the descriptor's range
     ('backlash', 0.0),                  # the range is open at 0: the core refuses it
-    ('mesh_frequency', 201.2345),       # no common period with the ultrasonic frequency
+    ('integrator', 'euler'),            # not one of exact, rk4 (any mesh frequency is valid now)
     ('te_kind', 'square'),
     ('publish_sample_rate', 1e8),       # faster than the integration steps
     ('ultrasonic_amplitude', 31.0),     # above max_amplitude

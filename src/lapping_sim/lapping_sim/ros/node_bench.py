@@ -10,7 +10,9 @@ subscribes to the force and deflection topics like a recorder:
 3. the highest real-time factor sustained with publishing at the default sample
    rate: the factor is raised at run time through the parameter service; a factor
    is sustained when simulated time (chunk stamps) advances at >= 95 % of it with
-   no sequence gap.
+   no sequence gap;
+4. before all that, in this process, where one chunk's time goes: the kernel, building
+   its messages, serialising them (a 50x chunk of 0.5 s simulated at 0 and 10 N m).
 
 Prints the figures, then one JSON line with all of them.
 """
@@ -33,9 +35,14 @@ from lapping_msgs.msg import LappingForce, MeshDeflection
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
+from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64
 
+from ..core.params import DEFAULT_PUBLISH_SAMPLE_RATE
+from ..core.presets import load_preset
+from ..core.rig import LappingRig
 from . import qos
+from .rig_messages import chunk_messages
 
 FACTORS = (1, 2, 5, 10, 15, 20, 25, 30, 40, 50, 60, 80, 100)
 
@@ -95,6 +102,26 @@ class Probe:
         self.executor.shutdown()
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
+
+
+def profile_chunk(amplitude, seconds=0.5, rounds=5):
+    """Median ms of the kernel, the message building and the serialisation of one chunk."""
+    rig = LappingRig(load_preset())
+    rig.amplitude = amplitude
+    decimation, steps = rig.decimation_for(DEFAULT_PUBLISH_SAMPLE_RATE), rig.steps_for(seconds)
+    rig.advance(steps, decimation)
+    times = []
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        chunk = rig.advance(steps, decimation)
+        t1 = time.perf_counter()
+        messages = chunk_messages(chunk, 1, decimation * rig.grid.step_seconds, 'rig', rig.time)
+        t2 = time.perf_counter()
+        for message in messages:
+            serialize_message(message)
+        times.append((t1 - t0, t2 - t1, time.perf_counter() - t2))
+    return {name: round(1e3 * float(np.median([t[i] for t in times])), 3)
+            for i, name in enumerate(('kernel_ms', 'messages_ms', 'serialize_ms'))}
 
 
 def measure_cpu(probe, pid, seconds):
@@ -159,6 +186,11 @@ def main(argv=None):
     parser.add_argument('--domain-id', type=int, default=201 + os.getpid() % 31,
                         help='private ROS domain of the run (default: 201..231 by pid)')
     args = parser.parse_args(argv)
+    profile = {}
+    for amplitude in (0.0, 10.0):
+        profile[f'{amplitude:g}'] = figures = profile_chunk(amplitude)
+        print(f'one 0.5 s chunk at T_a={amplitude:g} N m: kernel {figures["kernel_ms"]:.2f} ms, '
+              f'messages {figures["messages_ms"]:.2f} ms, serialise {figures["serialize_ms"]:.2f} ms')
     env = dict(os.environ, ROS_DOMAIN_ID=str(args.domain_id))
     log = tempfile.TemporaryFile('w+')
     proc = subprocess.Popen([simulator_executable(), '--ros-args', '-r', '__node:=simulator',
@@ -197,7 +229,7 @@ def main(argv=None):
                           'sleep_late_max_ms': round(1e3 * jitter.max(), 3),
                           'chunk_period_ms': 1e3 * chunk_period,
                           'cpu_share_at_real_time': round(cpu, 4), 'sample_rate_hz': rate,
-                          'factors': tried}))
+                          'chunk_profile': profile, 'factors': tried}))
         return 0
     finally:
         probe.close()
