@@ -16,8 +16,11 @@ The vector field is continuous across the boundary, so the tangent dynamics
 need no saltation jump there.
 
 Conventions of a compiled kernel: flat arrays in and out, a status code back,
-no exceptions. The step grid is aligned so that tooth-pair junctions and
-strobes fall on step boundaries.
+no exceptions. The step grid is aligned so that tooth-pair junctions fall on
+step boundaries; strobes fall on them too (steps_per_strobe > 0) or, for a
+section not on the grid (the ultrasonic period), are interpolated inside their
+step by cubic Hermite in u and u'. The forcing phases depend on the step index
+alone (RESYNC_STEPS). This is the cross-check of the exact kernel (exact.py).
 """
 
 from __future__ import annotations
