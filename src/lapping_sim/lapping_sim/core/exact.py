@@ -190,6 +190,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     cycles_a = coefficients[C_ULTRASONIC_CYCLES]
     cycles_e = coefficients[C_MESH_CYCLES]
     damped = math.sqrt(max(0.0, 1.0 - zeta * zeta))
+    contact_gain = math.sqrt(1.0 + two_zeta * two_zeta)   # |x''| <= it |(x, x')| homogeneous
     sine = te_kind == TE_SINE
     parabolic = te_kind == TE_PARABOLIC
     te_force = eps * nu * nu if sine else 0.0
@@ -354,14 +355,22 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                 if contact:
                     dx = x - hx0 - const[ri]
                     dv = v - hv0
-                    m = math.sqrt(1.0 + two_zeta * two_zeta) * math.sqrt(dx * dx + dv * dv)
+                    m = contact_gain * math.sqrt(dx * dx + dv * dv)
                 else:
                     m = abs(const[ri] - two_zeta * (v - hv0))
                 m += forced[ri]
                 # certify [0, length] left to right; find the first crossing
                 root = -1.0
                 boundary = 0.0
-                if crossings < MAX_CROSSINGS_PER_STEP and length > 0.0:
+                # the common case first: the whole segment certified at once
+                if region == 1:
+                    quick = _verdict(x - 1.0, xe - 1.0, v, ve, m, length, False)
+                elif region == -1:
+                    quick = _verdict(-1.0 - x, -1.0 - xe, -v, -ve, m, length, False)
+                else:
+                    quick = max(_verdict(1.0 - x, 1.0 - xe, -v, -ve, m, length, False),
+                                _verdict(x + 1.0, xe + 1.0, v, ve, m, length, False))
+                if quick != 0 and crossings < MAX_CROSSINGS_PER_STEP and length > 0.0:
                     splits = 0
                     top = 0
                     st_a[0], st_b[0], st_xa[0], st_va[0] = 0.0, length, x, v
