@@ -154,3 +154,21 @@ def test_exact_and_rk4_agree_statistically_in_chaos(regimes):
     assert exact_back == pytest.approx(rk4_back, rel=0.10)
     assert ks_2samp(exact.strobe_x, rk4.strobe_x).pvalue > 0.001
     assert np.std(exact.strobe_x) == pytest.approx(np.std(rk4.strobe_x), rel=0.1)
+
+
+def test_exact_chunk_statistics_are_the_extremes_not_samples(regimes):
+    """Peak force and deflection extremes of a 10 us-step chunk equal the extremes sampled
+    every 10 ns on a 1000 times finer grid (periodic motion: both grids give one orbit)."""
+    stats = []
+    for sample_rate in (1e5, 1e8):
+        rig = LappingRig(regimes, sample_rate=sample_rate)
+        rig.amplitude = 10.0
+        rig.advance(rig.steps_for(0.02))
+        stats.append(rig.advance(rig.steps_for(3e-3)))
+    coarse, fine = stats
+    assert coarse.peak_force == pytest.approx(np.abs(fine.force).max(), rel=1e-6)
+    assert coarse.peak_force == pytest.approx(fine.peak_force, rel=1e-11)
+    assert coarse.max_deflection == pytest.approx(fine.deflection.max(), rel=1e-6)
+    assert coarse.min_deflection == pytest.approx(fine.min_deflection, rel=1e-10)
+    # the samples of the coarse chunk alone miss the peak between them
+    assert np.abs(coarse.force).max() < coarse.peak_force * (1 - 1e-5)

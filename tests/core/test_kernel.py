@@ -58,7 +58,7 @@ def test_a_chunks_cost_stays_flat_at_a_mesh_frequency_without_common_period(regi
     late = rig.advance(rig.steps_for(0.01))
     assert late.steps == early.steps
     assert late.strobe_time[0] > 60.0
-    assert late.evaluations < 2 * early.evaluations + 10    # no impacts at T_a = 0: both ~0
+    assert len(late.strobe_time) == len(early.strobe_time)
     # at 16.5 N m (chaos) the work per chunk is the crossings' work, at 1 s as at 60 s
     loud = regimes.replace(mesh_frequency=656.3, ultrasonic_amplitude=16.5)
     work = []

@@ -28,8 +28,10 @@ vector is mapped by the same homogeneous transitions (the vector field is
 continuous at |x| = 1: no saltation).
 
 Per-chunk statistics: peak |W| and the extremes of x are exact: where the
-bound says a step could beat the running extreme, its interior extremum is
-found by Newton on the closed form. The sum of W^2 is taken at step ends.
+bound says a segment could beat the running extreme and x' (for x) or
+W' = 2 zeta x'' + x' (for W, in contact) changes sign in it, the interior
+extremum is located on the segment's Taylor series. The sum of W^2 (RMS) is
+taken at step ends.
 
 Conventions as kernel.advance: flat arrays, status codes, no exceptions; the
 state slots S_U, S_V hold x and x' here (not u = x + eps).
@@ -130,6 +132,26 @@ def _horner(series_x, series_v, n_terms, t):
         x = x * t + series_x[i]
         v = v * t + series_v[i]
     return x, v
+
+
+@njit(cache=True, inline='always')
+def _sign_change(series, n_terms, t0, t1, g0, g1, h):
+    """Where the polynomial of series changes sign between t0 and t1 (Illinois regula falsi)."""
+    a, b, ga, gb = t0, t1, g0, g1
+    t = b
+    for _ in range(60):
+        t = b - gb * (b - a) / (gb - ga)
+        if not (min(a, b) < t < max(a, b)):
+            t = 0.5 * (a + b)
+        g = _horner(series, series, n_terms, t)[0]
+        if g == 0.0 or abs(b - a) <= 4e-16 * h:
+            break
+        if (g > 0.0) == (gb > 0.0):
+            ga *= 0.5
+        else:
+            a, ga = b, gb
+        b, gb = t, g
+    return t
 
 
 @njit(cache=True, inline='always')
@@ -237,6 +259,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     # remainder over a whole step is below 1e-18 (rho bounds the growth per derivative)
     coef = np.zeros(MAX_TERMS)
     dcoef = np.zeros(MAX_TERMS)
+    acoef = np.zeros(MAX_TERMS)      # x''
+    wcoef = np.zeros(MAX_TERMS)      # W' = 2 zeta x'' + x' in contact
     rho = (max(1.0, omega, nu) + two_zeta) * h
     n_terms, term = 1, 1.0
     while n_terms < MAX_TERMS and (term > 1e-18 or n_terms < 6):
@@ -447,12 +471,65 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         st_a[top], st_b[top], st_xa[top], st_va[top] = a, mid, xa, va
                         st_xb[top], st_vb[top], st_d[top] = xm, vm, depth + 1
                 if root < 0.0:
+                    t_end, x_end, v_end = length, xe, ve
+                else:
+                    _, vr = _horner(coef, dcoef, n_terms, root)
+                    t_end, x_end, v_end = root, boundary, vr
+                # Exact extremes of x and |W| inside the segment, where the bound |x''| <= m
+                # says they could beat the running ones: at the roots of x' and of W'.
+                if t_end > 0.0:
+                    slack = 0.125 * m * t_end * t_end
+                    top_x = max(x, x_end) + slack
+                    low_x = min(x, x_end) - slack
+                    fast = max(abs(v), abs(v_end)) + 0.5 * m * t_end
+                    top_w = 0.0
+                    if region == 1:
+                        top_w = top_x - 1.0 + two_zeta * fast
+                    elif region == -1:
+                        top_w = -1.0 - low_x + two_zeta * fast
+                    need_x = (top_x > max_x and v > 0.0 > v_end) or (low_x < min_x and v < 0.0 < v_end)
+                    need_w = False
+                    if top_w > peak:
+                        # an interior extremum of W needs W' = 2 zeta x'' + x' to change sign
+                        jerk_free = const[ri] - two_zeta * v - x
+                        w0 = two_zeta * (jerk_free + fa * psa + te_force * pse) + v
+                        if root < 0.0 and piece_end == h:
+                            w1 = two_zeta * (const[ri] - two_zeta * v_end - x_end + fa * sa1
+                                             + te_force * se1) + v_end
+                            need_w = (w0 > 0.0) != (w1 > 0.0)
+                        else:
+                            need_w = True
+                    if need_x or need_w:
+                        if not built:
+                            _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0,
+                                    two_zeta, pca, psa, pce, pse, power_a, power_e,
+                                    inverse_factorial)
+                            built = True
+                        if need_x:
+                            t = _sign_change(dcoef, n_terms, 0.0, t_end, v, v_end, h)
+                            xt = _horner(coef, coef, n_terms, t)[0]
+                            max_x = max(max_x, xt)
+                            min_x = min(min_x, xt)
+                            evaluations += 1
+                        if need_w:
+                            for n in range(n_terms - 1):
+                                acoef[n] = (n + 1) * dcoef[n + 1]
+                            acoef[n_terms - 1] = 0.0
+                            for n in range(n_terms):
+                                wcoef[n] = two_zeta * acoef[n] + dcoef[n]
+                            w0 = wcoef[0]
+                            w1 = _horner(wcoef, wcoef, n_terms, t_end)[0]
+                            if (w0 > 0.0) != (w1 > 0.0):
+                                t = _sign_change(wcoef, n_terms, 0.0, t_end, w0, w1, h)
+                                xt, vt = _horner(coef, dcoef, n_terms, t)
+                                peak = max(peak, abs(two_zeta * vt + xt - region))
+                                evaluations += 1
+                if root < 0.0:
                     if with_tangent:
                         tu, tv = p11 * tu + p12 * tv, p21 * tu + p22 * tv
                     x, v = xe, ve
                     break
                 # the crossing: state on the boundary, phases moved on, new region
-                _, vr = _horner(coef, dcoef, n_terms, root)
                 located += 1
                 crossings += 1
                 if with_tangent:
