@@ -135,22 +135,26 @@ def _horner(series_x, series_v, n_terms, t):
 
 
 @njit(cache=True, inline='always')
-def _sign_change(series, n_terms, t0, t1, g0, g1, h):
-    """Where the polynomial of series changes sign between t0 and t1 (Illinois regula falsi)."""
-    a, b, ga, gb = t0, t1, g0, g1
-    t = b
+def _sign_change(series, slopes, n_terms, t0, t1, g0, g1, h):
+    """Where the polynomial of series (slopes: its derivative's) changes sign between t0
+    and t1: Newton from the chord's root, safeguarded by bisection."""
+    lo, hi, g_lo = t0, t1, g0
+    t = t0 + (t1 - t0) * g0 / (g0 - g1)
     for _ in range(60):
-        t = b - gb * (b - a) / (gb - ga)
-        if not (min(a, b) < t < max(a, b)):
-            t = 0.5 * (a + b)
-        g = _horner(series, series, n_terms, t)[0]
-        if g == 0.0 or abs(b - a) <= 4e-16 * h:
+        g, dg = _horner(series, slopes, n_terms, t)
+        if g == 0.0:
             break
-        if (g > 0.0) == (gb > 0.0):
-            ga *= 0.5
+        if (g > 0.0) == (g_lo > 0.0):
+            lo, g_lo = t, g
         else:
-            a, ga = b, gb
-        b, gb = t, g
+            hi = t
+        tn = t - g / dg if dg != 0.0 else 0.5 * (lo + hi)
+        if not (min(lo, hi) < tn < max(lo, hi)):
+            tn = 0.5 * (lo + hi)
+        if abs(tn - t) <= 2e-16 * h or abs(hi - lo) <= 4e-16 * h:
+            t = tn
+            break
+        t = tn
     return t
 
 
@@ -261,6 +265,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     dcoef = np.zeros(MAX_TERMS)
     acoef = np.zeros(MAX_TERMS)      # x''
     wcoef = np.zeros(MAX_TERMS)      # W' = 2 zeta x'' + x' in contact
+    w2coef = np.zeros(MAX_TERMS)     # W''
     rho = (max(1.0, omega, nu) + two_zeta) * h
     n_terms, term = 1, 1.0
     while n_terms < MAX_TERMS and (term > 1e-18 or n_terms < 6):
@@ -496,31 +501,35 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         if root < 0.0 and piece_end == h:
                             w1 = two_zeta * (const[ri] - two_zeta * v_end - x_end + fa * sa1
                                              + te_force * se1) + v_end
-                            need_w = (w0 > 0.0) != (w1 > 0.0)
+                            # a maximum of W on the drive flank, a minimum on the back flank
+                            need_w = w0 * region > 0.0 > w1 * region
                         else:
-                            need_w = True
+                            need_w = w0 * region > 0.0
                     if need_x or need_w:
                         if not built:
                             _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0,
                                     two_zeta, pca, psa, pce, pse, power_a, power_e,
                                     inverse_factorial)
                             built = True
+                        for n in range(n_terms - 1):
+                            acoef[n] = (n + 1) * dcoef[n + 1]
+                        acoef[n_terms - 1] = 0.0
                         if need_x:
-                            t = _sign_change(dcoef, n_terms, 0.0, t_end, v, v_end, h)
+                            t = _sign_change(dcoef, acoef, n_terms, 0.0, t_end, v, v_end, h)
                             xt = _horner(coef, coef, n_terms, t)[0]
                             max_x = max(max_x, xt)
                             min_x = min(min_x, xt)
                             evaluations += 1
                         if need_w:
-                            for n in range(n_terms - 1):
-                                acoef[n] = (n + 1) * dcoef[n + 1]
-                            acoef[n_terms - 1] = 0.0
                             for n in range(n_terms):
                                 wcoef[n] = two_zeta * acoef[n] + dcoef[n]
+                            for n in range(n_terms - 1):
+                                w2coef[n] = (n + 1) * wcoef[n + 1]
+                            w2coef[n_terms - 1] = 0.0
                             w0 = wcoef[0]
                             w1 = _horner(wcoef, wcoef, n_terms, t_end)[0]
-                            if (w0 > 0.0) != (w1 > 0.0):
-                                t = _sign_change(wcoef, n_terms, 0.0, t_end, w0, w1, h)
+                            if w0 * region > 0.0 > w1 * region:
+                                t = _sign_change(wcoef, w2coef, n_terms, 0.0, t_end, w0, w1, h)
                                 xt, vt = _horner(coef, dcoef, n_terms, t)
                                 peak = max(peak, abs(two_zeta * vt + xt - region))
                                 evaluations += 1
