@@ -183,6 +183,9 @@ def main(argv=None):
     parser.add_argument('--window', type=float, default=3.0, help='wall s per factor')
     parser.add_argument('--commands', type=int, default=100, help='latency samples')
     parser.add_argument('--cpu-seconds', type=float, default=5.0)
+    parser.add_argument('--amplitude', type=float, default=0.0,
+                        help='T_a, N m, commanded before the real-time factors are tried '
+                             '(default 0, the rig default; 10 is impacting)')
     parser.add_argument('--domain-id', type=int, default=201 + os.getpid() % 31,
                         help='private ROS domain of the run (default: 201..231 by pid)')
     args = parser.parse_args(argv)
@@ -211,6 +214,10 @@ def main(argv=None):
         print(f'command-to-effect latency over {len(latency)} commands: p50 {1e3 * p50:.2f} ms, '
               f'p99 {1e3 * p99:.2f} ms, max {1e3 * latency.max():.2f} ms '
               f'(chunk period {1e3 * chunk_period:g} ms)')
+        # the latency commands left T_a where they ended: measure the factors at the rig's
+        # default (no impacts), the exact kernel's cost there being the steps alone
+        probe.command.publish(Float64(data=args.amplitude))
+        probe.spin_for(0.5)
         best, tried = 0.0, []
         for factor in (float(f) for f in args.factors.split(',')):
             achieved, gaps = achieved_factor(probe, factor, args.window)
@@ -222,7 +229,7 @@ def main(argv=None):
                 break
             best = factor
         print(f'highest real-time factor sustained: {best:g} '
-              f'(publishing at {rate:.6g} Hz samples)')
+              f'(publishing at {rate:.6g} Hz samples, T_a = {args.amplitude:g} N m)')
         print(json.dumps({'max_real_time_factor': best, 'latency_p50_ms': round(1e3 * p50, 3),
                           'latency_p99_ms': round(1e3 * p99, 3),
                           'sleep_late_p99_ms': round(1e3 * np.percentile(jitter, 99), 3),
