@@ -59,9 +59,9 @@ MAX_TERMS = 64                # Taylor terms at most (a step holds at most half 
 STACK = MAX_DEPTH + 2
 
 # Counters of the work done (int_stats slots after the kernel's own).
-I_EVALUATIONS = 5             # closed-form evaluations at a partial length
-I_CROSSINGS = 6               # crossings located
-N_EXACT_INT_STATS = 7
+I_EVALUATIONS = N_INT_STATS   # evaluations at a partial length (series, Newton, extremes)
+I_CROSSINGS = N_INT_STATS + 1  # crossings located
+N_EXACT_INT_STATS = N_INT_STATS + 2
 
 
 @njit(cache=True, inline='always')
