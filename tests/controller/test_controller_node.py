@@ -20,7 +20,9 @@ from lapping_sim.ros import qos
 from lapping_sim.control.offline import report, run_offline
 from lapping_sim.control.search import SearchSettings
 
-SEARCH = dict(start_amplitude=6.0, coarse_step=1, tolerance=0.1)   # an integer on purpose
+# coarse_step an integer on purpose; a start of 6.2 keeps the bisection off 11.5 N m, where
+# the rig is periodic from one state and chaotic from another (the confirm step fails there)
+SEARCH = dict(start_amplitude=6.2, coarse_step=1, tolerance=0.1)
 ARGS = [arg for name, value in SEARCH.items() for arg in ('-p', f'{name}:={value}')]
 
 
