@@ -1,0 +1,629 @@
+"""Compiled exact kernel: the rig's motion in closed form between impacts.
+
+In each region (drive contact x > 1, gap, back contact x < -1) the equation in
+the deflection x is linear with constant coefficients,
+
+    x'' + 2 zeta x' + kappa x = C + Fa sin(Omega tau) + eps nu^2 sin(nu tau),
+
+kappa = 1 in contact (C = Fm + region), 0 in the gap (C = Fm); the harmonic of
+nu is the sine TE's -eps''. A parabolic TE has a constant -eps'' = 16 eps
+(nu/2 pi)^2 within each mesh cycle (added to C), and at each tooth-pair junction
+x' jumps by -16 eps nu/(2 pi) (u' = x' + eps' is continuous): a forced split.
+
+A step maps the state by the region's homogeneous transition, plus the
+particular solutions of the harmonics (bounded trigonometric terms) and of the
+constant (anchored at the step start, through expm1 in the gap, whose roots are
+0 and -2 zeta). Transitions of the full step are precomputed; partial ones come
+from the same closed form. Harmonic phases come from the step index alone
+(kernel.RESYNC_STEPS), so chunking changes nothing, bit for bit.
+
+Crossings: a step whose ends lie in one region may still leave it (grazing).
+The homogeneous part only decays, which bounds |x''| over a whole piece of a
+step by its start values plus the harmonics' sum of w^2 |H|; with that bound a
+sub-interval is certified free of crossings (its lower envelope stays off the
+boundary, or x is monotone there) or to hold exactly one, else it is halved.
+A certified crossing is located to round-off by Newton on the closed form,
+safeguarded by bisection, and the step resumes in the new region. The tangent
+vector is mapped by the same homogeneous transitions (the vector field is
+continuous at |x| = 1: no saltation).
+
+Per-chunk statistics: peak |W| and the extremes of x are exact: where the
+bound says a segment could beat the running extreme and x' (for x) or
+W' = 2 zeta x'' + x' (for W, in contact) changes sign in it, the interior
+extremum is located on the segment's Taylor series. The sum of W^2 (RMS) is
+taken at step ends.
+
+Conventions as kernel.advance: flat arrays, status codes, no exceptions; the
+state slots S_U, S_V hold x and x' here (not u = x + eps).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .kernel import (F_MAX_X, F_MIN_X, F_PEAK, F_SUM_SQUARES, I_BACK_IMPACTS, I_DRIVE_IMPACTS,
+                     I_SAMPLES, I_STEPS, I_STROBES, K_REGION, K_STEP, N_FLOAT_STATS, N_INT_STATS,
+                     RESYNC_STEPS, S_LOG_GROWTH, S_TANGENT_U, S_TANGENT_V, S_U, S_V, SAMPLE_ROWS,
+                     STATUS_BAD_ARGUMENT, STATUS_NONFINITE, STATUS_OK, STROBE_ROWS, TE_PARABOLIC,
+                     TE_SINE, TWO_PI, C_BACKLASH, C_EPS, C_FA, C_FM, C_FORCE_SCALE, C_MESH_CYCLES,
+                     C_NU, C_OMEGA, C_STEP, C_ULTRASONIC_CYCLES, C_WN, C_ZETA, cycle_phase,
+                     cos_sin_at)
+
+MAX_CROSSINGS_PER_STEP = 16
+MAX_DEPTH = 48                # halvings of a step before an undecided interval is accepted
+MAX_SPLITS = 400              # halvings per segment (a budget: undecided beyond it is accepted)
+MAX_TERMS = 64                # Taylor terms at most (a step holds at most half a period)
+STACK = MAX_DEPTH + 2
+
+# Counters of the work done (int_stats slots after the kernel's own).
+I_EVALUATIONS = N_INT_STATS   # evaluations at a partial length (series, Newton, extremes)
+I_CROSSINGS = N_INT_STATS + 1  # crossings located
+N_EXACT_INT_STATS = N_INT_STATS + 2
+
+
+@njit(cache=True, inline='always')
+def _transition(contact, length, zeta, damped):
+    """Homogeneous map (p11, p12, p21, p22) over length, and (kx, kv): the response
+    to a unit constant force from rest. Exact at zeta = 0 and zeta = 1."""
+    if contact:
+        e = math.exp(-zeta * length)
+        y = damped * length
+        if y < 1e-4:
+            sn = length * (1.0 - y * y / 6.0)
+            cs = 1.0 - 0.5 * y * y + y * y * y * y / 24.0
+        else:
+            sn = math.sin(y) / damped
+            cs = math.cos(y)
+        p11 = e * (cs + zeta * sn)
+        p21 = -e * sn
+        return p11, e * sn, p21, e * (cs - zeta * sn), 1.0 - p11, -p21
+    a = 2.0 * zeta
+    q = a * length
+    if q < 0.25:
+        # phi1 = (1 - e^-q)/a and phi2 = (L - phi1)/a by their series: no cancellation
+        # Horner on sum (-q)^n/(n+1)! and sum (-q)^n/(n+2)!
+        s1 = 1.0
+        s2 = 1.0
+        for n in range(17, 0, -1):
+            s1 = 1.0 - q * s1 / (n + 1)
+            s2 = 1.0 - q * s2 / (n + 2)
+        phi1 = length * s1
+        phi2 = 0.5 * length * length * s2
+    else:
+        phi1 = -math.expm1(-q) / a
+        phi2 = (length - phi1) / a
+    return 1.0, phi1, 0.0, math.exp(-q), phi2, phi1
+
+
+@njit(cache=True, inline='always')
+def _taylor(series_x, series_v, n_terms, x0, v0, const, kappa, two_zeta, ca, sa, ce, se,
+            power_a, power_e, inverse_factorial):
+    """Taylor coefficients of x (series_x) and x' (series_v) at a segment start, from the
+    equation: x^(n+2) = F^(n) - 2 zeta x^(n+1) - kappa x^(n), the forcing's derivatives in
+    closed form (power_a[n] = Fa Omega^n, power_e[n] = eps nu^2 nu^n)."""
+    series_x[0] = x0
+    d0, d1 = v0, const + power_a[0] * sa + power_e[0] * se - two_zeta * v0 - kappa * x0
+    for n in range(1, n_terms):
+        series_x[n] = d0 * inverse_factorial[n]
+        q = n & 3
+        if q == 0:
+            f = power_a[n] * sa + power_e[n] * se
+        elif q == 1:
+            f = power_a[n] * ca + power_e[n] * ce
+        elif q == 2:
+            f = -(power_a[n] * sa + power_e[n] * se)
+        else:
+            f = -(power_a[n] * ca + power_e[n] * ce)
+        d0, d1 = d1, f - two_zeta * d1 - kappa * d0
+    for n in range(n_terms - 1):
+        series_v[n] = (n + 1) * series_x[n + 1]
+    series_v[n_terms - 1] = 0.0
+
+
+@njit(cache=True, inline='always')
+def _horner(series_x, series_v, n_terms, t):
+    """x and x' at t from their series: two independent chains in one loop."""
+    x = series_x[n_terms - 1]
+    v = series_v[n_terms - 1]
+    for i in range(n_terms - 2, -1, -1):
+        x = x * t + series_x[i]
+        v = v * t + series_v[i]
+    return x, v
+
+
+@njit(cache=True, inline='always')
+def _sign_change(series, slopes, n_terms, t0, t1, g0, g1, h):
+    """Where the polynomial of series (slopes: its derivative's) changes sign between t0
+    and t1: Newton from the chord's root, safeguarded by bisection."""
+    lo, hi, g_lo = t0, t1, g0
+    t = t0 + (t1 - t0) * g0 / (g0 - g1)
+    for _ in range(60):
+        g, dg = _horner(series, slopes, n_terms, t)
+        if g == 0.0:
+            break
+        if (g > 0.0) == (g_lo > 0.0):
+            lo, g_lo = t, g
+        else:
+            hi = t
+        tn = t - g / dg if dg != 0.0 else 0.5 * (lo + hi)
+        if not (min(lo, hi) < tn < max(lo, hi)):
+            tn = 0.5 * (lo + hi)
+        if abs(tn - t) <= 2e-16 * h or abs(hi - lo) <= 4e-16 * h:
+            t = tn
+            break
+        t = tn
+    return t
+
+
+@njit(cache=True, inline='always')
+def _verdict(ga, gb, da, db, m, length, deep):
+    """0: no crossing on the interval, 1: exactly one (g from > 0 to <= 0), 2: undecided.
+
+    g is the distance to a boundary (> 0 inside), da, db its slopes at the ends,
+    m a bound on |g''| over the interval.
+    """
+    low_slope = 0.5 * (da + db) - 0.5 * m * length
+    high_slope = 0.5 * (da + db) + 0.5 * m * length
+    if gb <= 0.0:
+        if ga > 0.0 and (high_slope < 0.0 or deep):
+            return 1
+        return 0 if (deep or ga < 0.0) else 2
+    # |g''| <= m: g lies above the parabolas from each end (concave: their minimum on
+    # their half of the interval is at an end of it), above its chord minus m L^2/8, and
+    # a monotone g stays between its end values
+    curve = 0.125 * m * length * length
+    if ga < 0.0 or min(ga, gb) > curve or low_slope > 0.0 or high_slope < 0.0 or deep or min(
+            ga + 0.5 * da * length, gb - 0.5 * db * length) > curve:
+        return 0
+    return 2
+
+
+@njit(cache=True)
+def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mesh,
+                  n_steps, decimation, with_tangent, samples, strobes, float_stats, int_stats):
+    """Integrate n_steps exactly from the carried state; outputs as kernel.advance.
+
+    Strobes fall on steps (every steps_per_strobe); tooth-pair junctions of a
+    parabolic TE fall on steps when steps_per_mesh > 0, else wherever the mesh
+    phase (coefficients[C_MESH_CYCLES] per step) completes a cycle.
+    int_stats also counts partial evaluations and crossings (I_EVALUATIONS,
+    I_CROSSINGS), the kernel's work beyond whole steps.
+    """
+    for i in range(N_FLOAT_STATS):
+        float_stats[i] = 0.0
+    for i in range(int_stats.shape[0]):
+        int_stats[i] = 0
+    if (n_steps < 0 or decimation < 1 or steps_per_strobe < 1 or steps_per_mesh < 0
+            or int_stats.shape[0] < N_EXACT_INT_STATS
+            or samples.shape[0] < SAMPLE_ROWS or samples.shape[1] < n_steps // decimation + 1
+            or strobes.shape[0] < STROBE_ROWS or strobes.shape[1] < n_steps // steps_per_strobe + 1):
+        return STATUS_BAD_ARGUMENT
+
+    h = coefficients[C_STEP]
+    omega = coefficients[C_OMEGA]
+    nu = coefficients[C_NU]
+    fa = coefficients[C_FA]
+    fm = coefficients[C_FM]
+    zeta = coefficients[C_ZETA]
+    two_zeta = 2.0 * zeta
+    eps = coefficients[C_EPS]
+    b = coefficients[C_BACKLASH]
+    w_n = coefficients[C_WN]
+    force_scale = coefficients[C_FORCE_SCALE]
+    cycles_a = coefficients[C_ULTRASONIC_CYCLES]
+    cycles_e = coefficients[C_MESH_CYCLES]
+    damped = math.sqrt(max(0.0, 1.0 - zeta * zeta))
+    contact_gain = math.sqrt(1.0 + two_zeta * two_zeta)   # |x''| <= it |(x, x')| homogeneous
+    sine = te_kind == TE_SINE
+    parabolic = te_kind == TE_PARABOLIC
+    te_force = eps * nu * nu if sine else 0.0
+    curvature = 16.0 * eps * (nu / TWO_PI) ** 2 if parabolic else 0.0
+    junction_jump = -16.0 * eps * nu / TWO_PI
+
+    # Per region (index region + 1): particular coefficients, constants, bounds, full step.
+    har = np.zeros(3)
+    hai = np.zeros(3)
+    her = np.zeros(3)
+    hei = np.zeros(3)
+    const = np.zeros(3)
+    forced = np.zeros(3)       # sum of w^2 |H|: bound on the particular part's |x''|
+    full = np.zeros((3, 6))
+    for ri in range(3):
+        kappa = 0.0 if ri == 1 else 1.0
+        re, im = kappa - omega * omega, two_zeta * omega
+        den = re * re + im * im
+        if den > 0.0:
+            har[ri], hai[ri] = fa * re / den, -fa * im / den
+        if sine:
+            re, im = kappa - nu * nu, two_zeta * nu
+            den = re * re + im * im
+            if den > 0.0:
+                her[ri], hei[ri] = te_force * re / den, -te_force * im / den
+        const[ri] = fm + curvature + (ri - 1.0)
+        forced[ri] = (omega * omega * math.hypot(har[ri], hai[ri])
+                      + nu * nu * math.hypot(her[ri], hei[ri]))
+        t = _transition(ri != 1, h, zeta, damped)
+        for j in range(6):
+            full[ri, j] = t[j]
+    rot_ca, rot_sa = math.cos(omega * h), math.sin(omega * h)
+    rot_ce, rot_se = math.cos(nu * h), math.sin(nu * h)
+
+    # subdivision stack: interval offsets and end states
+    st_a = np.empty(STACK)
+    st_b = np.empty(STACK)
+    st_xa = np.empty(STACK)
+    st_va = np.empty(STACK)
+    st_xb = np.empty(STACK)
+    st_vb = np.empty(STACK)
+    st_d = np.empty(STACK, dtype=np.int64)
+    # Taylor polynomial of x on a segment, for crossing search: terms until the
+    # remainder over a whole step is below 1e-18 (rho bounds the growth per derivative)
+    coef = np.zeros(MAX_TERMS)
+    dcoef = np.zeros(MAX_TERMS)
+    acoef = np.zeros(MAX_TERMS)      # x''
+    wcoef = np.zeros(MAX_TERMS)      # W' = 2 zeta x'' + x' in contact
+    w2coef = np.zeros(MAX_TERMS)     # W''
+    rho = (max(1.0, omega, nu) + two_zeta) * h
+    n_terms, term = 1, 1.0
+    while n_terms < MAX_TERMS and (term > 1e-18 or n_terms < 6):
+        term *= rho / n_terms
+        n_terms += 1
+    power_a = np.empty(MAX_TERMS)
+    power_e = np.empty(MAX_TERMS)
+    inverse_factorial = np.empty(MAX_TERMS)
+    power_a[0], power_e[0], inverse_factorial[0] = fa, te_force, 1.0
+    for n in range(1, MAX_TERMS):
+        power_a[n] = power_a[n - 1] * omega
+        power_e[n] = power_e[n - 1] * nu
+        inverse_factorial[n] = inverse_factorial[n - 1] / n
+
+    x = state[S_U]
+    v = state[S_V]
+    tu = state[S_TANGENT_U]
+    tv = state[S_TANGENT_V]
+    log_growth = state[S_LOG_GROWTH]
+    k = clock[K_STEP]
+    region = clock[K_REGION]
+
+    k_sync = k - k % RESYNC_STEPS
+    ca, sa = cos_sin_at(k_sync, cycles_a)
+    ce, se = cos_sin_at(k_sync, cycles_e)
+    for _ in range(k - k_sync):
+        ca, sa = ca * rot_ca - sa * rot_sa, sa * rot_ca + ca * rot_sa
+        ce, se = ce * rot_ce - se * rot_se, se * rot_ce + ce * rot_se
+    to_sample = decimation - k % decimation
+    to_strobe = steps_per_strobe - k % steps_per_strobe
+
+    peak = 0.0
+    sum_sq = 0.0
+    min_x = math.inf
+    max_x = -math.inf
+    drive = 0
+    back = 0
+    n_samples = 0
+    n_strobes = 0
+    evaluations = 0
+    located = 0
+    status = STATUS_OK
+    done = 0
+
+    for _ in range(n_steps):
+        if not (abs(x) < 1e150 and abs(v) < 1e150):
+            status = STATUS_NONFINITE
+            break
+        k1 = k + 1
+        if k1 % RESYNC_STEPS == 0:
+            ca1, sa1 = cos_sin_at(k1, cycles_a)
+            ce1, se1 = cos_sin_at(k1, cycles_e)
+        else:
+            ca1, sa1 = ca * rot_ca - sa * rot_sa, sa * rot_ca + ca * rot_sa
+            ce1, se1 = ce * rot_ce - se * rot_se, se * rot_ce + ce * rot_se
+        # a parabolic TE's junction: at the step end, or inside the step (a split)
+        split = h
+        jump_at_end = False
+        if parabolic:
+            if steps_per_mesh > 0:
+                jump_at_end = k1 % steps_per_mesh == 0
+            else:
+                n0, f0 = cycle_phase(k, cycles_e)
+                n1, _ = cycle_phase(k1, cycles_e)
+                if n1 > n0:
+                    split = (1.0 - f0) / cycles_e * h
+                    if split >= h:
+                        split, jump_at_end = h, True
+                    elif split <= 0.0:
+                        split = 0.0
+
+        # pieces of the step: [0, split] and, after a junction inside, [split, h]
+        piece_start = 0.0
+        pca, psa, pce, pse = ca, sa, ce, se
+        crossings = 0
+        for piece in range(2):
+            piece_end = split if piece == 0 else h
+            if piece == 1:
+                if split >= h:
+                    break
+                v += junction_jump
+                co, so = math.cos(omega * split), math.sin(omega * split)
+                pca, psa = ca * co - sa * so, sa * co + ca * so
+                co, so = math.cos(nu * split), math.sin(nu * split)
+                pce, pse = ce * co - se * so, se * co + ce * so
+                piece_start = split
+            whole = piece_start == 0.0 and piece_end == h
+            while True:   # segments of the piece, one per region
+                ri = region + 1
+                contact = region != 0
+                length = piece_end - piece_start
+                hx0 = har[ri] * psa + hai[ri] * pca + her[ri] * pse + hei[ri] * pce
+                hv0 = (omega * (har[ri] * pca - hai[ri] * psa)
+                       + nu * (her[ri] * pce - hei[ri] * pse))
+                built = False
+                if whole:
+                    dx = x - hx0
+                    dv = v - hv0
+                    p11, p12, p21, p22 = full[ri, 0], full[ri, 1], full[ri, 2], full[ri, 3]
+                    hx1 = har[ri] * sa1 + hai[ri] * ca1 + her[ri] * se1 + hei[ri] * ce1
+                    hv1 = (omega * (har[ri] * ca1 - hai[ri] * sa1)
+                           + nu * (her[ri] * ce1 - hei[ri] * se1))
+                    xe = p11 * dx + p12 * dv + hx1 + const[ri] * full[ri, 4]
+                    ve = p21 * dx + p22 * dv + hv1 + const[ri] * full[ri, 5]
+                elif length > 0.0:
+                    _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
+                            psa, pce, pse, power_a, power_e, inverse_factorial)
+                    built = True
+                    xe, ve = _horner(coef, dcoef, n_terms, length)
+                    if with_tangent:
+                        p11, p12, p21, p22, _, _ = _transition(contact, length, zeta, damped)
+                    evaluations += 1
+                else:
+                    xe, ve, p11, p12, p21, p22 = x, v, 1.0, 0.0, 0.0, 1.0
+                # bound on |x''| over the segment
+                if contact:
+                    dx = x - hx0 - const[ri]
+                    dv = v - hv0
+                    m = contact_gain * math.sqrt(dx * dx + dv * dv)
+                else:
+                    m = abs(const[ri] - two_zeta * (v - hv0))
+                m += forced[ri]
+                # certify [0, length] left to right; find the first crossing
+                root = -1.0
+                boundary = 0.0
+                # the common case first: the whole segment certified at once
+                if region == 1:
+                    quick = _verdict(x - 1.0, xe - 1.0, v, ve, m, length, False)
+                elif region == -1:
+                    quick = _verdict(-1.0 - x, -1.0 - xe, -v, -ve, m, length, False)
+                else:
+                    quick = max(_verdict(1.0 - x, 1.0 - xe, -v, -ve, m, length, False),
+                                _verdict(x + 1.0, xe + 1.0, v, ve, m, length, False))
+                if quick != 0 and crossings < MAX_CROSSINGS_PER_STEP and length > 0.0:
+                    splits = 0
+                    top = 0
+                    st_a[0], st_b[0], st_xa[0], st_va[0] = 0.0, length, x, v
+                    st_xb[0], st_vb[0], st_d[0] = xe, ve, 0
+                    while top >= 0:
+                        a, bb = st_a[top], st_b[top]
+                        xa, va, xb, vb, depth = st_xa[top], st_va[top], st_xb[top], st_vb[top], st_d[top]
+                        top -= 1
+                        span = bb - a
+                        deep = depth >= MAX_DEPTH or splits >= MAX_SPLITS
+                        if region == 1:
+                            verdict = _verdict(xa - 1.0, xb - 1.0, va, vb, m, span, deep)
+                            side = 1.0
+                        elif region == -1:
+                            verdict = _verdict(-1.0 - xa, -1.0 - xb, -va, -vb, m, span, deep)
+                            side = -1.0
+                        else:
+                            up = _verdict(1.0 - xa, 1.0 - xb, -va, -vb, m, span, deep)
+                            low = _verdict(xa + 1.0, xb + 1.0, va, vb, m, span, deep)
+                            if up == 0 and low == 0:
+                                verdict = 0
+                            elif up == 1 and low == 0:
+                                verdict, side = 1, 1.0
+                            elif low == 1 and up == 0:
+                                verdict, side = 1, -1.0
+                            else:
+                                verdict = 2
+                        if verdict == 0:
+                            continue
+                        if verdict == 1:
+                            # Newton on the closed form, safeguarded by bisection
+                            boundary = side
+                            sign = 1.0 if (region == 1 or (region == 0 and side < 0.0)) else -1.0
+                            lo, hi = a, bb
+                            ga = sign * (xa - boundary)
+                            gb = sign * (xb - boundary)
+                            r = a + span * ga / (ga - gb)
+                            if not built:
+                                _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
+                            psa, pce, pse, power_a, power_e, inverse_factorial)
+                                built = True
+                            for _it in range(60):
+                                xr, vr = _horner(coef, dcoef, n_terms, r)
+                                evaluations += 1
+                                g = sign * (xr - boundary)
+                                if g == 0.0:
+                                    break
+                                if g > 0.0:
+                                    lo = r
+                                else:
+                                    hi = r
+                                rate = sign * vr
+                                rn = r - g / rate if rate != 0.0 else 0.5 * (lo + hi)
+                                if not (lo < rn < hi):
+                                    rn = 0.5 * (lo + hi)
+                                if abs(rn - r) <= 2e-16 * h or hi - lo <= 4e-16 * h:
+                                    r = rn
+                                    break
+                                r = rn
+                            root = r
+                            break
+                        mid = 0.5 * (a + bb)
+                        splits += 1
+                        if not built:
+                            _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
+                            psa, pce, pse, power_a, power_e, inverse_factorial)
+                            built = True
+                        xm, vm = _horner(coef, dcoef, n_terms, mid)
+                        evaluations += 1
+                        top += 1
+                        st_a[top], st_b[top], st_xa[top], st_va[top] = mid, bb, xm, vm
+                        st_xb[top], st_vb[top], st_d[top] = xb, vb, depth + 1
+                        top += 1
+                        st_a[top], st_b[top], st_xa[top], st_va[top] = a, mid, xa, va
+                        st_xb[top], st_vb[top], st_d[top] = xm, vm, depth + 1
+                if root < 0.0:
+                    t_end, x_end, v_end = length, xe, ve
+                else:
+                    _, vr = _horner(coef, dcoef, n_terms, root)
+                    t_end, x_end, v_end = root, boundary, vr
+                # Exact extremes of x and |W| inside the segment, where the bound |x''| <= m
+                # says they could beat the running ones: at the roots of x' and of W'.
+                if t_end > 0.0:
+                    slack = 0.125 * m * t_end * t_end
+                    top_x = max(x, x_end) + slack
+                    low_x = min(x, x_end) - slack
+                    fast = max(abs(v), abs(v_end)) + 0.5 * m * t_end
+                    top_w = 0.0
+                    if region == 1:
+                        top_w = top_x - 1.0 + two_zeta * fast
+                    elif region == -1:
+                        top_w = -1.0 - low_x + two_zeta * fast
+                    need_x = (top_x > max_x and v > 0.0 > v_end) or (low_x < min_x and v < 0.0 < v_end)
+                    need_w = False
+                    if top_w > peak:
+                        # an interior extremum of W needs W' = 2 zeta x'' + x' to change sign
+                        jerk_free = const[ri] - two_zeta * v - x
+                        w0 = two_zeta * (jerk_free + fa * psa + te_force * pse) + v
+                        if root < 0.0 and piece_end == h:
+                            w1 = two_zeta * (const[ri] - two_zeta * v_end - x_end + fa * sa1
+                                             + te_force * se1) + v_end
+                            # a maximum of W on the drive flank, a minimum on the back flank
+                            need_w = w0 * region > 0.0 > w1 * region
+                        else:
+                            need_w = w0 * region > 0.0
+                    if need_x or need_w:
+                        if not built:
+                            _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0,
+                                    two_zeta, pca, psa, pce, pse, power_a, power_e,
+                                    inverse_factorial)
+                            built = True
+                        for n in range(n_terms - 1):
+                            acoef[n] = (n + 1) * dcoef[n + 1]
+                        acoef[n_terms - 1] = 0.0
+                        if need_x:
+                            t = _sign_change(dcoef, acoef, n_terms, 0.0, t_end, v, v_end, h)
+                            xt = _horner(coef, coef, n_terms, t)[0]
+                            max_x = max(max_x, xt)
+                            min_x = min(min_x, xt)
+                            evaluations += 1
+                        if need_w:
+                            for n in range(n_terms):
+                                wcoef[n] = two_zeta * acoef[n] + dcoef[n]
+                            for n in range(n_terms - 1):
+                                w2coef[n] = (n + 1) * wcoef[n + 1]
+                            w2coef[n_terms - 1] = 0.0
+                            w0 = wcoef[0]
+                            w1 = _horner(wcoef, wcoef, n_terms, t_end)[0]
+                            if w0 * region > 0.0 > w1 * region:
+                                t = _sign_change(wcoef, w2coef, n_terms, 0.0, t_end, w0, w1, h)
+                                xt, vt = _horner(coef, dcoef, n_terms, t)
+                                peak = max(peak, abs(two_zeta * vt + xt - region))
+                                evaluations += 1
+                if root < 0.0:
+                    if with_tangent:
+                        tu, tv = p11 * tu + p12 * tv, p21 * tu + p22 * tv
+                    x, v = xe, ve
+                    break
+                # the crossing: state on the boundary, phases moved on, new region
+                located += 1
+                crossings += 1
+                if with_tangent:
+                    p11, p12, p21, p22, _, _ = _transition(contact, root, zeta, damped)
+                    tu, tv = p11 * tu + p12 * tv, p21 * tu + p22 * tv
+                x, v = boundary, vr
+                co, so = math.cos(omega * root), math.sin(omega * root)
+                pca, psa = pca * co - psa * so, psa * co + pca * so
+                if sine:
+                    co, so = math.cos(nu * root), math.sin(nu * root)
+                    pce, pse = pce * co - pse * so, pse * co + pce * so
+                piece_start += root
+                whole = False
+                if region == 0:
+                    region = 1 if boundary > 0.0 else -1
+                    if region == 1:
+                        drive += 1
+                    else:
+                        back += 1
+                else:
+                    region = 0
+        # round-off at a tangency may leave x just outside: the region follows x
+        if region == 0 and x > 1.0:
+            region = 1
+            drive += 1
+        elif region == 0 and x < -1.0:
+            region = -1
+            back += 1
+        elif region == 1 and x < 1.0 or region == -1 and x > -1.0:
+            region = 0
+        if not (abs(x) < 1e150 and abs(v) < 1e150):
+            status = STATUS_NONFINITE
+            break
+        k = k1
+        done += 1
+        ca, sa, ce, se = ca1, sa1, ce1, se1
+
+        w = two_zeta * v + (0.0 if region == 0 else x - region)
+        peak = max(peak, abs(w))
+        sum_sq += w * w
+        min_x = min(min_x, x)
+        max_x = max(max_x, x)
+
+        to_sample -= 1
+        if to_sample == 0:
+            to_sample = decimation
+            samples[0, n_samples] = k * h / w_n
+            samples[1, n_samples] = x
+            samples[2, n_samples] = v
+            samples[3, n_samples] = w
+            samples[4, n_samples] = x * b
+            samples[5, n_samples] = v * b * w_n
+            samples[6, n_samples] = w * force_scale
+            n_samples += 1
+        to_strobe -= 1
+        if to_strobe == 0:
+            to_strobe = steps_per_strobe
+            strobes[0, n_strobes] = k * h / w_n
+            strobes[1, n_strobes] = x
+            strobes[2, n_strobes] = v
+            n_strobes += 1
+            if with_tangent:
+                norm = math.sqrt(tu * tu + tv * tv)
+                log_growth += math.log(norm)
+                tu /= norm
+                tv /= norm
+        if jump_at_end:
+            v += junction_jump
+
+    state[S_U] = x
+    state[S_V] = v
+    state[S_TANGENT_U] = tu
+    state[S_TANGENT_V] = tv
+    state[S_LOG_GROWTH] = log_growth
+    clock[K_STEP] = k
+    clock[K_REGION] = region
+    float_stats[F_PEAK] = peak
+    float_stats[F_SUM_SQUARES] = sum_sq
+    float_stats[F_MIN_X] = min_x
+    float_stats[F_MAX_X] = max_x
+    int_stats[I_DRIVE_IMPACTS] = drive
+    int_stats[I_BACK_IMPACTS] = back
+    int_stats[I_SAMPLES] = n_samples
+    int_stats[I_STROBES] = n_strobes
+    int_stats[I_STEPS] = done
+    int_stats[I_EVALUATIONS] = evaluations
+    int_stats[I_CROSSINGS] = located
+    return status
