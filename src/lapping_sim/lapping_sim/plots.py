@@ -104,6 +104,8 @@ def plot_analysis(segments: Sequence, verdicts: Sequence, directory: str | Path)
 
 
 REGIME_COLOURS = ['lightgrey', 'tab:blue', 'tab:green', 'tab:olive', 'tab:red', 'khaki']
+REGIME_LABELS = ['insufficient', 'no separation', 'periodic impacts', 'quasi-periodic', 'chaotic',
+                 'transient']
 
 
 def plot_sweep(points: Sequence, path: str | Path, title: str = '') -> Path:
@@ -129,10 +131,62 @@ def plot_sweep(points: Sequence, path: str | Path, title: str = '') -> Path:
     middle.set(ylabel='largest Lyapunov exponent (1/s)')
     middle.legend(fontsize=8)
     strip.set(ylim=(0, 2), yticks=[0.5, 1.5], yticklabels=['up', 'down'], xlabel='T_a (N m)')
-    names = ['insufficient', 'no separation', 'periodic impacts', 'quasi-periodic', 'chaotic', 'transient']
-    strip.legend(handles=[plt.Rectangle((0, 0), 1, 1, color=c) for c in REGIME_COLOURS], labels=names,
+    strip.legend(handles=[plt.Rectangle((0, 0), 1, 1, color=c) for c in REGIME_COLOURS],
+                 labels=REGIME_LABELS,
                  ncol=6, fontsize=8, loc='upper center', bbox_to_anchor=(0.5, -0.9))
     return _save(fig, path)
+
+
+def plot_map(rows: Sequence[dict], study, line: Sequence[tuple], path: str | Path,
+             title: str = '') -> Path:
+    """Regimes as colours over the two axes (one panel per direction), peak force contours,
+    the zero contour of the tangent Lyapunov exponent, the operating line, the preset's point."""
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    xs, ys = np.asarray(study.x.values, float), np.asarray(study.y.values, float)
+    fig, axes = plt.subplots(1, len(study.directions), figsize=(7.5 * len(study.directions), 6),
+                             squeeze=False)
+    cmap = ListedColormap(REGIME_COLOURS)
+    norm = BoundaryNorm(np.arange(len(REGIME_COLOURS) + 1) - 0.5, len(REGIME_COLOURS))
+    for ax, direction in zip(axes[0], study.directions):
+        grids = {name: np.full((ys.size, xs.size), np.nan)
+                 for name in ('regime_code', 'peak_force', 'tangent_lyapunov')}
+        for r in rows:
+            if r['direction'] == direction:
+                for name, grid in grids.items():
+                    grid[int(r['y_index']), int(r['x_index'])] = float(r[name] or 'nan')
+        ax.pcolormesh(_edges(xs), _edges(ys), grids['regime_code'], cmap=cmap, norm=norm)
+        if xs.size > 1 and ys.size > 1:
+            force = ax.contour(xs, ys, grids['peak_force'], levels=6, colors='black',
+                               linewidths=0.6)
+            ax.clabel(force, fmt='%.0f N', fontsize=7)
+            lyap = grids['tangent_lyapunov']
+            if np.nanmin(lyap) < 0 < np.nanmax(lyap):
+                ax.contour(xs, ys, lyap, levels=[0.0], colors='white', linewidths=1.2,
+                           linestyles='--')
+        line_x = np.array([x for _, x in line], float)
+        ax.plot(line_x, ys, 'o-', color='black', mfc='white', ms=4, lw=1.5,
+                label='operating line (largest periodic-impact x below the onset of chaos)')
+        base = study.params.as_dict()
+        ax.plot(base[study.x.name], base[study.y.name], '*', color='gold', mec='black', ms=16,
+                label='the preset\'s own point')
+        ax.set(xlabel=study.x.label(), ylabel=study.y.label(),
+               title=f'continued {direction}ward along {study.x.name}')
+    marks, names = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles=[plt.Rectangle((0, 0), 1, 1, color=c) for c in REGIME_COLOURS] + marks,
+               labels=REGIME_LABELS + names, ncol=4, fontsize=8, loc='lower center')
+    fig.suptitle((title + '\n' if title else '') + 'regimes (colour), peak force (black contours, N), '
+                 'tangent Lyapunov exponent = 0 (white dashes)', fontsize=10)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
+    return _save(fig, path, tight=False)
+
+
+def _edges(centres: np.ndarray) -> np.ndarray:
+    """Cell edges around grid centres (half a step beyond the ends; width 1 for one value)."""
+    if centres.size == 1:
+        return np.array([centres[0] - 0.5, centres[0] + 0.5])
+    middle = (centres[1:] + centres[:-1]) / 2
+    return np.concatenate(([2 * centres[0] - middle[0]], middle, [2 * centres[-1] - middle[-1]]))
 
 
 def _spacing(points: Sequence) -> float:
@@ -140,8 +194,9 @@ def _spacing(points: Sequence) -> float:
     return min(np.diff(amplitudes)) if len(amplitudes) > 1 else 1.0
 
 
-def _save(fig, path: str | Path, dpi: int = 110) -> Path:
-    fig.tight_layout()
+def _save(fig, path: str | Path, dpi: int = 110, tight: bool = True) -> Path:
+    if tight:
+        fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi)

@@ -14,6 +14,8 @@ from ..core.params import parameter_info
 from ..core.presets import DEFAULT_PRESET, load_parameter_file, load_preset, preset_names
 from ..core.rig import LappingRig
 from ..core.simulate import ProgressPrinter, simulate
+from ..studies.axes import numeric_parameters
+from ..studies.errors import StudyError
 
 DEFAULT_SCENARIO = (0.0, 10.0, 16.5)   # N m: the paper's three regimes
 
@@ -75,37 +77,90 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     from ..plots import plot_sweep
-    from ..studies.sweep import parse_range, sweep
+    from ..studies.map import run_study
+    from ..studies.sweep import parse_range, sweep_points, sweep_study
     try:
         amplitudes = parse_range(args.amplitude)
     except ValueError as error:
         raise ParameterError('--amplitude', args.amplitude, str(error)) from None
-    params = rig_from(args).params
-    _log(f'sweep: {len(amplitudes)} amplitudes up and down on two processes...')
-    points = sweep(params, amplitudes, args.transient, args.window,
-                   lambda done, total: _log(f'sweep: {done}/{total} points'))
+    study = sweep_study(rig_from(args).params, amplitudes, args.transient, args.window)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    _log(f'sweep: {len(amplitudes)} amplitudes up and down, one task per direction...')
+    outcome = run_study(study, out, args.scheduler, args.workers, _log)
+    points = sweep_points(outcome.rows, out)
     np.savez_compressed(out / 'sweep.npz', **{
         name: np.array([getattr(p, name) for p in points])
-        for name in ('amplitude', 'direction', 'tangent_lyapunov', 'data_lyapunov', 'regime', 'period')},
+        for name in ('amplitude', 'direction', 'tangent_lyapunov', 'data_lyapunov', 'regime', 'period',
+                     'evidence')},
         strobe_x=np.array([p.strobe_x for p in points], dtype=object))
-    for p in points:
+    ordered = ([p for p in points if p.direction == 'up']
+               + [p for p in points if p.direction == 'down'][::-1])
+    for p in ordered:
         print(f'{p.direction:>4} T_a={p.amplitude:7.3f} N m  {p.regime_name:<18} period {p.period:<3} '
               f'contact {p.contact_name:<13} tangent {p.tangent_lyapunov:+9.4g} 1/s '
-              f'data {p.data_lyapunov:+9.4g} 1/s')
+              f'data {p.data_lyapunov:+9.4g} 1/s  ({p.evidence})')
     print(f'plot: {plot_sweep(points, out / "sweep.png", f"{args.preset}: bifurcation sweep")}')
-    print(f'data: {out / "sweep.npz"}')
+    print(f'data: {out / "sweep.npz"}, table: {out / "points.csv"} '
+          f'({outcome.computed} rows computed, {outcome.reused} reused)')
     return 0
 
 
-def _rig_options(parser: argparse.ArgumentParser) -> None:
+def cmd_map(args: argparse.Namespace) -> int:
+    from ..studies.axes import parse_axis
+    from ..studies.map import DIRECTIONS, Study, operating_line, run_study
+    params = rig_from(args).params
+    if args.bench:
+        from ..studies import bench
+        figures = bench.run(params, args.settle, args.window, _log)
+        print(f'sweep (full analysis) {figures["sweep_points_per_second"]:.3g} points/s per core; '
+              f'map {figures["map_points_per_second_1"]:.3g} points/s on 1 worker '
+              f'({figures["speedup_per_core"]:.2f}x per core, {100 * figures["quick_fraction"]:.0f}% '
+              f'of points decided by the quick evidence), {figures["map_points_per_second_2"]:.3g} '
+              f'on 2; tables identical: {bool(figures["identical"])}')
+        print(' '.join(f'{k}={figures[k]:.4g}' for k in ('sweep_points_per_second', 'speedup_per_core',
+                                                         'quick_fraction', 'identical')))
+        print(' '.join(f'{k}={figures[k]:.4g}' for k in ('map_points_per_second_1',
+                                                         'map_points_per_second_2', 'scaling')))
+        return 0
+    if not args.x or not args.y:
+        raise ParameterError('--x/--y', (args.x, args.y), 'both axes are required (NAME=START:STOP:COUNT)')
+    study = Study(params, parse_axis(args.x, '--x'), parse_axis(args.y, '--y'),
+                  DIRECTIONS[args.direction], args.settle, args.window)
+    out = Path(args.out)
+    _log(f'map: {len(study.x.values)} x {len(study.y.values)} points, {args.direction}, '
+         f'{len(study.tasks())} rows...')
+    outcome = run_study(study, out, args.scheduler, args.workers, _log)
+    line = operating_line(outcome.rows, study)
+    from ..plots import plot_map
+    figure = plot_map(outcome.rows, study, line, out / 'map.png',
+                      f'{args.params_file or args.preset}: operating map')
+    for y_value, x_value in line:
+        print(f'operating line: {study.y.name} = {y_value:g} -> {study.x.name} = {x_value:g}')
+    print(f'table: {out / "points.csv"} ({outcome.computed} rows computed, {outcome.reused} reused)')
+    print(f'plot: {figure}')
+    return 0
+
+
+def _engine_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument('--scheduler', metavar='ADDRESS',
+                        help='tcp://HOST:PORT of a running `dask scheduler` (default: start a '
+                             'LocalCluster on 127.0.0.1 and shut it down at the end)')
+    parser.add_argument('--workers', type=int, default=None, metavar='N',
+                        help='worker processes of the LocalCluster (default one per core; '
+                             '0: compute in this process, no cluster)')
+
+
+def _parameter_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--preset', default=DEFAULT_PRESET, choices=preset_names(),
                         help=f'shipped parameter set (default {DEFAULT_PRESET})')
     parser.add_argument('--params-file', help='ROS 2 style parameter YAML instead of a preset')
     names = ', '.join(p.name for p in parameter_info())
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                         help=f'override a rig parameter (repeatable); names: {names}')
+
+
+def _rig_options(parser: argparse.ArgumentParser) -> None:
+    _parameter_options(parser)
     parser.add_argument('--transient', type=float, default=0.1,
                         help='simulated seconds integrated and discarded first (default 0.1)')
     parser.add_argument('--sample-rate', type=float, default=1e6,
@@ -133,13 +188,41 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--plot-dir', help='write scenario.png here')
     p.set_defaults(func=cmd_demo)
     p = sub.add_parser('sweep', help='bifurcation sweep over T_a, classified point by point',
-                       description='Sweep T_a up and down (continuing the state), classify each '
-                                   'point with the analyser\'s algorithm; write sweep.png and sweep.npz.')
+                       description='Sweep T_a up and down (continuing the state) on the study engine '
+                                   '(Dask), classify each point by the cheapest evidence that decides '
+                                   '(else the analyser\'s algorithm); write points.csv, sweep.png and '
+                                   'sweep.npz. Rerunning the same command computes only what is missing.')
     _rig_options(p)
     p.add_argument('--amplitude', default='0:20:0.1', help='start:stop:step in N m (default 0:20:0.1)')
-    p.add_argument('--window', type=float, default=1.7, help='simulated seconds analysed per point')
+    p.add_argument('--window', type=float, default=1.7,
+                   help='simulated seconds analysed where the quick evidence does not decide')
     p.add_argument('--out', default='sweep', help='output directory (default ./sweep)')
+    _engine_options(p)
     p.set_defaults(func=cmd_sweep)
+    p = sub.add_parser('map', help='operating map: the regime over two rig parameters, on Dask',
+                       description='The regime over any two rig parameters (--x, --y), each row a '
+                                   'continuation along x carrying the state, one row per Dask task. '
+                                   'Writes points.csv (appended as rows finish; a rerun computes '
+                                   'only what is missing) and map.png with the operating line.')
+    _parameter_options(p)
+    names = ', '.join(numeric_parameters())
+    p.add_argument('--x', metavar='NAME=START:STOP:COUNT',
+                   help=f'x axis, the continuation direction (e.g. ultrasonic_amplitude=0:20:41); '
+                        f'NAME one of {names}')
+    p.add_argument('--y', metavar='NAME=START:STOP:COUNT', help='y axis, one row per value')
+    p.add_argument('--direction', choices=('up', 'down', 'both'), default='up',
+                   help='continue along x upward, downward or both (default up)')
+    p.add_argument('--settle', type=float, default=0.1,
+                   help='simulated seconds at each point before it is judged (default 0.1)')
+    p.add_argument('--window', type=float, default=1.7,
+                   help='simulated seconds analysed where the quick evidence does not decide '
+                        '(default 1.7)')
+    p.add_argument('--out', default='map', help='output directory (default ./map)')
+    _engine_options(p)
+    p.add_argument('--bench', action='store_true',
+                   help='measure points per second on 1 and 2 workers against today\'s sweep point '
+                        '(uses the rig options, --settle and --window; ignores the axes)')
+    p.set_defaults(func=cmd_map)
     p = sub.add_parser('bench', help='kernel ns per step against scipy RK45, side by side',
                        description='Measure the kernel against scipy solve_ivp RK45 in one run.')
     p.add_argument('--preset', default=DEFAULT_PRESET, choices=preset_names())
@@ -153,9 +236,13 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ParameterError, PresetError) as error:
+    except (ParameterError, PresetError, StudyError) as error:
         print(f'lapping-sim: error: {error}', file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print('lapping-sim: interrupted; finished rows are kept: rerun the same command to finish',
+              file=sys.stderr)
+        return 130
 
 
 if __name__ == '__main__':
