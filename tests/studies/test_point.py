@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import pytest
 
 from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_NO_SEPARATION,
@@ -48,3 +51,14 @@ def test_the_operating_line_stops_at_the_first_point_beyond_the_onset():
     line = operating_line(rows, study)
     assert line[:2] == [(3.0, 2.0), (4.0, 3.0)]
     assert line[2][0] == 5.0 and line[2][1] != line[2][1]   # NaN
+
+
+def test_a_task_imports_nothing_of_ros():
+    """What a Dask worker imports to run a row: core, analysis, studies; never rclpy."""
+    code = ('import sys; from lapping_sim.studies.map import compute_row; '
+            'import lapping_sim.studies.bench, lapping_sim.studies.sweep; '
+            'bad = sorted(m for m in sys.modules if m.split(".")[0] in ("rclpy", "rosidl_runtime_py") '
+            'or m.startswith(("lapping_sim.ros", "lapping_sim.control"))); print(bad); '
+            'sys.exit(1 if bad else 0)')
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stdout + result.stderr

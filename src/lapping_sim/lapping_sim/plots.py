@@ -144,7 +144,7 @@ def plot_map(rows: Sequence[dict], study, line: Sequence[tuple], path: str | Pat
     from matplotlib.colors import BoundaryNorm, ListedColormap
 
     xs, ys = np.asarray(study.x.values, float), np.asarray(study.y.values, float)
-    fig, axes = plt.subplots(1, len(study.directions), figsize=(7.5 * len(study.directions), 6),
+    fig, axes = plt.subplots(1, len(study.directions), figsize=(9 * len(study.directions), 6.5),
                              squeeze=False)
     cmap = ListedColormap(REGIME_COLOURS)
     norm = BoundaryNorm(np.arange(len(REGIME_COLOURS) + 1) - 0.5, len(REGIME_COLOURS))
@@ -166,17 +166,19 @@ def plot_map(rows: Sequence[dict], study, line: Sequence[tuple], path: str | Pat
                            linestyles='--')
         line_x = np.array([x for _, x in line], float)
         ax.plot(line_x, ys, 'o-', color='black', mfc='white', ms=4, lw=1.5,
-                label='operating line (largest periodic-impact x below the onset of chaos)')
+                label='operating line')
         base = study.params.as_dict()
         ax.plot(base[study.x.name], base[study.y.name], '*', color='gold', mec='black', ms=16,
-                label='the preset\'s own point')
+                label='the preset\'s point')
         ax.set(xlabel=study.x.label(), ylabel=study.y.label(),
                title=f'continued {direction}ward along {study.x.name}')
     marks, names = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles=[plt.Rectangle((0, 0), 1, 1, color=c) for c in REGIME_COLOURS] + marks,
-               labels=REGIME_LABELS + names, ncol=4, fontsize=8, loc='lower center')
+               labels=REGIME_LABELS + names, ncol=4, fontsize=9, loc='lower center')
     fig.suptitle((title + '\n' if title else '') + 'regimes (colour), peak force (black contours, N), '
-                 'tangent Lyapunov exponent = 0 (white dashes)', fontsize=10)
+                 'tangent Lyapunov exponent = 0 (white dashes),\noperating line: for each y the '
+                 'largest x with periodic impacts below the first point beyond the onset of chaos',
+                 fontsize=10)
     fig.tight_layout(rect=(0, 0.1, 1, 1))
     return _save(fig, path, tight=False)
 

@@ -18,6 +18,8 @@ from ..studies.axes import numeric_parameters
 from ..studies.errors import StudyError
 
 DEFAULT_SCENARIO = (0.0, 10.0, 16.5)   # N m: the paper's three regimes
+DEFAULT_MAP_X = 'ultrasonic_amplitude=0:20:81'   # T_a in 0.25 N m steps
+DEFAULT_MAP_Y = 'mean_torque=1:8:15'             # T_m in 0.5 N m steps
 
 
 def _log(message: str) -> None:
@@ -122,8 +124,6 @@ def cmd_map(args: argparse.Namespace) -> int:
         print(' '.join(f'{k}={figures[k]:.4g}' for k in ('map_points_per_second_1',
                                                          'map_points_per_second_2', 'scaling')))
         return 0
-    if not args.x or not args.y:
-        raise ParameterError('--x/--y', (args.x, args.y), 'both axes are required (NAME=START:STOP:COUNT)')
     study = Study(params, parse_axis(args.x, '--x'), parse_axis(args.y, '--y'),
                   DIRECTIONS[args.direction], args.settle, args.window)
     out = Path(args.out)
@@ -206,10 +206,11 @@ def build_parser() -> argparse.ArgumentParser:
                                    'only what is missing) and map.png with the operating line.')
     _parameter_options(p)
     names = ', '.join(numeric_parameters())
-    p.add_argument('--x', metavar='NAME=START:STOP:COUNT',
-                   help=f'x axis, the continuation direction (e.g. ultrasonic_amplitude=0:20:41); '
+    p.add_argument('--x', metavar='NAME=START:STOP:COUNT', default=DEFAULT_MAP_X,
+                   help=f'x axis, along which each row continues (default {DEFAULT_MAP_X}); '
                         f'NAME one of {names}')
-    p.add_argument('--y', metavar='NAME=START:STOP:COUNT', help='y axis, one row per value')
+    p.add_argument('--y', metavar='NAME=START:STOP:COUNT', default=DEFAULT_MAP_Y,
+                   help=f'y axis, one row per value (default {DEFAULT_MAP_Y})')
     p.add_argument('--direction', choices=('up', 'down', 'both'), default='up',
                    help='continue along x upward, downward or both (default up)')
     p.add_argument('--settle', type=float, default=0.1,
