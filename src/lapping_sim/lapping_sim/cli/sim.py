@@ -141,11 +141,21 @@ def cmd_map(args: argparse.Namespace) -> int:
     return 0
 
 
+def _worker_count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f'{text!r}: must be an integer >= 0 (0: in this process)')
+    return value
+
+
 def _engine_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--scheduler', metavar='ADDRESS',
                         help='tcp://HOST:PORT of a running `dask scheduler` (default: start a '
                              'LocalCluster on 127.0.0.1 and shut it down at the end)')
-    parser.add_argument('--workers', type=int, default=None, metavar='N',
+    parser.add_argument('--workers', type=_worker_count, default=None, metavar='N',
                         help='worker processes of the LocalCluster (default one per core; '
                              '0: compute in this process, no cluster)')
 

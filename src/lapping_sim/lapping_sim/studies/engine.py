@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import logging
 import os
+import threading
 import time
 import uuid
 from typing import Any, Callable, Sequence
@@ -24,26 +25,70 @@ from typing import Any, Callable, Sequence
 from .errors import StudyError
 
 Log = Callable[[str], None]
+ProgressHook = Callable[[str, int], None]   # (task name, points of it done so far)
+PROGRESS_TOPIC = 'lapping-sim-progress'
+_in_process_hook: ProgressHook | None = None
+
+
+def report_progress(task_name: str, points: int) -> None:
+    """Called by a running task: how many of its points are done (for the progress line only).
+
+    In a Dask worker it is an event to the client; in process it goes straight there."""
+    if _in_process_hook is not None:
+        _in_process_hook(task_name, points)
+        return
+    try:
+        from distributed import get_worker
+        worker = get_worker()
+    except (ImportError, ValueError):   # not in a worker: nobody is listening
+        return
+    worker.log_event(PROGRESS_TOPIC, (task_name, points))
 
 
 class Progress:
-    """Points done, rate and ETA, written at most once per interval (and at the end)."""
+    """Points done (finished tasks and the running ones' reports), rate and ETA, written at
+    most once per interval and at the end. Thread-safe: Dask calls `running` from its loop."""
 
     def __init__(self, label: str, total: int, write: Log, interval: float = 1.0,
                  done: int = 0) -> None:
         self.label, self.total, self.write, self.interval = label, total, write, interval
-        self.done = self.already = done
-        self.start = self.last = time.monotonic()
+        self.finished = self.already = done
+        self.partial: dict[str, int] = {}
+        self.last = time.monotonic()
+        self.start: float | None = None   # the rate is measured from the first report on
+        self.lock = threading.Lock()
 
-    def add(self, points: int) -> None:
-        self.done += points
+    @property
+    def done(self) -> int:
+        return self.finished + sum(self.partial.values())
+
+    def running(self, task_name: str, points: int) -> None:
+        with self.lock:
+            self.partial[task_name] = points
+            self._first_report()
+            self._maybe_write(final=False)
+
+    def add(self, points: int, task_name: str = '') -> None:
+        with self.lock:
+            self.partial.pop(task_name, None)
+            self.finished += points
+            self._first_report()
+            self._maybe_write(final=self.finished >= self.total)
+
+    def _first_report(self) -> None:
+        # start-up (a cluster, numba's cache) is not in the rate: it would spoil the ETA
+        if self.start is None:
+            self.start, self.already = time.monotonic(), self.done
+
+    def _maybe_write(self, final: bool) -> None:
         now = time.monotonic()
-        if now - self.last >= self.interval or self.done >= self.total:
+        if now - self.last >= self.interval or final:
             self.last = now
             self.write(self.line(now))
 
     def line(self, now: float | None = None) -> str:
-        elapsed = (now or time.monotonic()) - self.start
+        start = self.start if self.start is not None else time.monotonic()
+        elapsed = (now or time.monotonic()) - start
         fresh = self.done - self.already
         rate = fresh / elapsed if elapsed > 0 else 0.0
         left = self.total - self.done
@@ -75,13 +120,21 @@ def local_cluster(workers: int) -> Any:
 def run_tasks(function: Callable[[Any], Any], tasks: Sequence[Any],
               on_result: Callable[[Any, Any], None], scheduler: str | None = None,
               workers: int | None = None, log: Log = lambda _: None,
-              label: str = 'tasks') -> None:
-    """function(task) for every task; on_result(task, result) in this process as each finishes."""
+              label: str = 'tasks', on_progress: ProgressHook | None = None) -> None:
+    """function(task) for every task; on_result(task, result) in this process as each finishes.
+
+    A task has a `name` (for messages); a task that raises stops the run with a StudyError
+    (the results already handed to on_result stay where it put them)."""
     if not tasks:
         return
     if workers == 0 and scheduler is None:
-        for task in tasks:
-            on_result(task, function(task))
+        global _in_process_hook
+        _in_process_hook = on_progress
+        try:
+            for task in tasks:
+                on_result(task, function(task))
+        finally:
+            _in_process_hook = None
         return
     from distributed import Client, as_completed
 
@@ -91,8 +144,9 @@ def run_tasks(function: Callable[[Any], Any], tasks: Sequence[Any],
         except (OSError, TimeoutError) as error:
             raise StudyError(f'cannot reach the Dask scheduler at {scheduler}: {error}') from None
         cluster = None
-        log(f'{label}: scheduler {scheduler}, {len(client.scheduler_info()["workers"])} workers, '
-            f'dashboard {client.dashboard_link}')
+        connected = len(client.scheduler_info()['workers'])
+        log(f'{label}: scheduler {scheduler}, {connected} workers, dashboard {client.dashboard_link}'
+            + ('' if connected else ' (the tasks wait for a `dask worker` to connect)'))
     else:
         count = max(1, min(workers or default_workers(), len(tasks)))
         cluster = local_cluster(count)
@@ -100,11 +154,18 @@ def run_tasks(function: Callable[[Any], Any], tasks: Sequence[Any],
         log(f'{label}: LocalCluster of {count} worker processes on 127.0.0.1, '
             f'dashboard {client.dashboard_link}')
     try:
+        if on_progress is not None:
+            client.subscribe_topic(PROGRESS_TOPIC, lambda event: on_progress(*event[1]))
         run = uuid.uuid4().hex[:8]
         futures = {client.submit(function, task, key=f'{label}-{run}-{i}', pure=False): task
                    for i, task in enumerate(tasks)}
         for future in as_completed(futures):
-            on_result(futures[future], future.result())
+            try:
+                result = future.result()
+            except Exception as error:   # the task's own error, raised here by Dask
+                raise StudyError(f'{label}: task {futures[future].name} failed: '
+                                 f'{type(error).__name__}: {error}') from error
+            on_result(futures[future], result)
     finally:
         client.close()
         if cluster is not None:

@@ -10,18 +10,20 @@ A sweep is the same study with no y axis.
 from __future__ import annotations
 
 import math
+import time
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
 from ..analysis.classify import REGIME_CHAOTIC, REGIME_PERIODIC_IMPACTS, REGIME_QUASI_PERIODIC
+from ..core.errors import ParameterError
 from ..core.params import RigParameters
 from . import table
 from .axes import Axis, check_grid
-from .engine import Log, Progress, run_tasks
+from .engine import Log, Progress, report_progress, run_tasks
 from .point import continue_row
 
 DIRECTIONS = {'up': ('up',), 'down': ('down',), 'both': ('up', 'down')}
@@ -43,6 +45,13 @@ class Study:
     kind: str = 'map'
 
     def __post_init__(self) -> None:
+        for name, value, low in (('--settle', self.settle, 0.0), ('--window', self.window, None)):
+            if not (math.isfinite(value) and (value > 0 if low is None else value >= low)):
+                raise ParameterError(name, value, 'must be finite and ' +
+                                     ('> 0 s' if low is None else '>= 0 s'))
+        for direction in self.directions:
+            if direction not in DIRECTIONS['both']:
+                raise ParameterError('--direction', direction, 'must be up or down')
         check_grid(self.params, self.x, self.y)
 
     @property
@@ -99,10 +108,23 @@ def compute_row(task: RowTask) -> RowResult:
     y_value = s.y_values[task.y_index]
     base = s.params if s.y is None else s.params.replace(**{s.y.name: y_value})
     order = task.x_indices
-    points = continue_row(base, s.x.name, [s.x.values[i] for i in order], s.settle, s.window)
+    points = continue_row(base, s.x.name, [s.x.values[i] for i in order], s.settle, s.window,
+                          _reporter(task.name))
     rows = [{'x_index': i, 'y_index': task.y_index, 'x': s.x.values[i], 'y': y_value,
              'direction': task.direction, **p.columns()} for i, p in zip(order, points)]
     return RowResult(rows, {str(i): p.strobe_x for i, p in zip(order, points)})
+
+
+def _reporter(task_name: str, interval: float = 0.5) -> Callable[[int], None]:
+    """Report a row's points done to the progress line, at most once per interval."""
+    last = [time.monotonic()]
+
+    def report(points: int) -> None:
+        now = time.monotonic()
+        if now - last[0] >= interval:
+            last[0] = now
+            report_progress(task_name, points)
+    return report
 
 
 @dataclass(frozen=True)
@@ -137,9 +159,9 @@ def run_study(study: Study, out: Path, scheduler: str | None = None, workers: in
     def store(task: RowTask, result: RowResult) -> None:
         np.savez(out / STROBE_DIR / f'{task.name}.npz', **result.strobes)
         table.append_rows(path, result.rows)    # the table is the record of what is done
-        progress.add(len(result.rows))
+        progress.add(len(result.rows), task.name)
 
-    run_tasks(compute_row, missing, store, scheduler, workers, log, label)
+    run_tasks(compute_row, missing, store, scheduler, workers, log, label, progress.running)
     rows = table.read_rows(path)
     table.write_canonical(path, rows)
     return Outcome(sorted(rows, key=table.sort_key), len(missing), len(complete))
