@@ -78,12 +78,14 @@ def wait_for_workers(address: str, count: int, timeout: float = 60.0) -> None:
         client.wait_for_workers(count, timeout=timeout)
 
 
-@pytest.fixture
-def cluster(tmp_path):
-    """A `dask scheduler` and two `dask worker` processes (no nanny: a kill is a real death)."""
+@pytest.fixture(scope='module')
+def cluster(tmp_path_factory):
+    """A `dask scheduler` and two `dask worker` processes (no nanny: a kill is a real death).
+    Shared by the tests below in file order; the last one kills a worker."""
     port = free_port()
     address = f'tcp://127.0.0.1:{port}'
-    logs = [open(tmp_path / f'{name}.log', 'w') for name in ('scheduler', 'worker0', 'worker1')]
+    logs = [open(tmp_path_factory.mktemp('cluster') / f'{name}.log', 'w')
+            for name in ('scheduler', 'worker0', 'worker1')]
     procs = [subprocess.Popen([str(DASK), 'scheduler', '--host', '127.0.0.1', '--port', str(port),
                                '--no-dashboard'], stdout=logs[0], stderr=subprocess.STDOUT)]
     for log in logs[1:]:

@@ -45,10 +45,10 @@ class Study:
     kind: str = 'map'
 
     def __post_init__(self) -> None:
-        for name, value, low in (('--settle', self.settle, 0.0), ('--window', self.window, None)):
-            if not (math.isfinite(value) and (value > 0 if low is None else value >= low)):
-                raise ParameterError(name, value, 'must be finite and ' +
-                                     ('> 0 s' if low is None else '>= 0 s'))
+        if not (math.isfinite(self.settle) and self.settle >= 0):
+            raise ParameterError('settle', self.settle, 'must be finite and >= 0 s')
+        if not (math.isfinite(self.window) and self.window > 0):
+            raise ParameterError('window', self.window, 'must be finite and > 0 s')
         for direction in self.directions:
             if direction not in DIRECTIONS['both']:
                 raise ParameterError('--direction', direction, 'must be up or down')
