@@ -3,11 +3,13 @@
 The reference is the sweep's point as it was before the quick evidence: settle,
 then the analyser's algorithm on `window` seconds of samples at the node's publish
 rate, in this process (one core). The map is timed on a LocalCluster of 1 and of
-2 worker processes, warmed first (numba's cache loaded) so start-up is not counted.
+2 worker processes, both started and warmed first (numba's cache loaded) so that
+start-up is not counted; the three are timed in turn, round after round.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -24,6 +26,7 @@ from .point import continue_row, evaluate
 BENCH_X = Axis('ultrasonic_amplitude', tuple(float(v) for v in np.linspace(0.0, 20.0, 21)), 'N m')
 BENCH_Y = Axis('mean_torque', tuple(float(f'{v:.12g}') for v in np.linspace(2.0, 6.0, 16)), 'N m')
 REFERENCE_AMPLITUDES = (0.0, 4.0, 8.0, 12.0, 16.0, 20.0)   # N m: every regime of the row
+BENCH_ROUNDS = 3
 
 
 def _warm(params: RigParameters) -> None:
@@ -32,7 +35,6 @@ def _warm(params: RigParameters) -> None:
 
 def reference_seconds_per_point(params: RigParameters, settle: float, window: float) -> float:
     """Today's sweep point (full analysis only), continuing along T_a, in this process."""
-    _warm(params)
     rig = LappingRig(params)
     start = time.perf_counter()
     for amplitude in REFERENCE_AMPLITUDES:
@@ -41,31 +43,44 @@ def reference_seconds_per_point(params: RigParameters, settle: float, window: fl
     return (time.perf_counter() - start) / len(REFERENCE_AMPLITUDES)
 
 
-def map_points_per_second(study: Study, workers: int) -> tuple[float, list]:
-    """Points per second of the study's rows on a warm LocalCluster of `workers` processes."""
-    from distributed import Client
-    with local_cluster(workers) as cluster, Client(cluster) as client:
-        client.run(_warm, study.params)
-        start = time.perf_counter()
-        results = client.gather(client.map(compute_row, study.tasks(), pure=False))
-        elapsed = time.perf_counter() - start
+def map_seconds(client: Any, study: Study) -> tuple[float, list[list[str]]]:
+    """Wall time of the study's rows on a warm cluster, and the table they make."""
+    start = time.perf_counter()
+    results = client.gather(client.map(compute_row, study.tasks(), pure=False))
+    elapsed = time.perf_counter() - start
     rows = sorted((r for result in results for r in result.rows), key=table.sort_key)
-    return study.points / elapsed, [table.format_row(r) for r in rows]
+    return elapsed, [table.format_row(r) for r in rows]
 
 
-def run(params: RigParameters, settle: float, window: float, log: Log) -> dict[str, Any]:
+def run(params: RigParameters, settle: float, window: float, log: Log,
+        rounds: int = BENCH_ROUNDS) -> dict[str, Any]:
+    """Best of `rounds` rounds, each timing the reference, 1 worker and 2 workers in turn, so
+    that the load of a shared machine weighs on all three alike."""
+    from distributed import Client
     study = Study(params, BENCH_X, BENCH_Y, ('up',), settle, window, kind='bench')
-    log(f'bench: reference, today\'s sweep point (settle {settle:g} s + {window:g} s analysed) '
-        f'at {len(REFERENCE_AMPLITUDES)} amplitudes in this process...')
-    reference = reference_seconds_per_point(params, settle, window)
-    log(f'bench: {1 / reference:.3g} points/s; map of {study.points} points '
-        f'({len(BENCH_X.values)} T_a x {len(BENCH_Y.values)} T_m) on 1 worker...')
-    one, rows_1 = map_points_per_second(study, 1)
-    log(f'bench: {one:.3g} points/s; on 2 workers...')
-    two, rows_2 = map_points_per_second(study, 2)
-    evidence = [r[table.COLUMNS.index('evidence')] for r in rows_1]
+    log(f'bench: {rounds} rounds of: today\'s sweep point (settle {settle:g} s + {window:g} s '
+        f'analysed) at {len(REFERENCE_AMPLITUDES)} amplitudes in this process, then a map of '
+        f'{study.points} points ({len(BENCH_X.values)} T_a x {len(BENCH_Y.values)} T_m) on a '
+        f'LocalCluster of 1 and of 2 workers...')
+    _warm(params)
+    best = {'reference': math.inf, 1: math.inf, 2: math.inf}
+    tables = {}
+    with local_cluster(1) as one, local_cluster(2) as two, Client(one) as c1, Client(two) as c2:
+        for client in (c1, c2):
+            client.run(_warm, params)
+        for round_ in range(rounds):
+            best['reference'] = min(best['reference'],
+                                    reference_seconds_per_point(params, settle, window))
+            for workers, client in ((1, c1), (2, c2)):
+                elapsed, tables[workers] = map_seconds(client, study)
+                best[workers] = min(best[workers], elapsed)
+            log(f'bench: round {round_ + 1}: {1 / best["reference"]:.3g} sweep points/s, map '
+                f'{study.points / best[1]:.3g} points/s on 1 worker, {study.points / best[2]:.3g} '
+                f'on 2 (best so far)')
+    evidence = [r[table.COLUMNS.index('evidence')] for r in tables[1]]
     quick = sum(not e.startswith('analyser') for e in evidence) / len(evidence)
-    return {'sweep_points_per_second': 1 / reference, 'map_points_per_second_1': one,
-            'map_points_per_second_2': two, 'scaling': two / one,
-            'speedup_per_core': one * reference, 'quick_fraction': quick,
-            'identical': float(rows_1 == rows_2)}
+    one_rate, two_rate = study.points / best[1], study.points / best[2]
+    return {'sweep_points_per_second': 1 / best['reference'], 'map_points_per_second_1': one_rate,
+            'map_points_per_second_2': two_rate, 'scaling': two_rate / one_rate,
+            'speedup_per_core': one_rate * best['reference'], 'quick_fraction': quick,
+            'identical': float(tables[1] == tables[2])}
