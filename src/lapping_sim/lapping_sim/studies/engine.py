@@ -164,7 +164,8 @@ def run_tasks(function: Callable[[Any], Any], tasks: Sequence[Any],
                 result = future.result()
             except Exception as error:   # the task's own error, raised here by Dask
                 raise StudyError(f'{label}: task {futures[future].name} failed: '
-                                 f'{type(error).__name__}: {error}') from error
+                                 f'{type(error).__name__}: {error}; finished tasks are kept: '
+                                 f'rerun the same command to finish') from error
             on_result(futures[future], result)
     finally:
         client.close()

@@ -118,7 +118,8 @@ def settings_for(params: RigParameters, rig: LappingRig, window: float) -> Analy
         1100, math.ceil(window / rig.derived.strobe_period)))
 
 
-def evaluate(rig: LappingRig, settle: float, window: float, quick_windows: int = QUICK_WINDOWS) -> Point:
+def evaluate(rig: LappingRig, settle: float, window: float,
+             quick_windows: int = QUICK_WINDOWS) -> Point:
     """Classify the motion of `rig` from where it is (its state carried over), settling first.
 
     quick_windows=0 goes straight to the full analysis: the sweep's point before the
@@ -139,13 +140,18 @@ def evaluate(rig: LappingRig, settle: float, window: float, quick_windows: int =
     return _full_analysis(rig, settings, window, simulated)
 
 
-def _decide(rig: LappingRig, w: _Window, settings: AnalysisSettings, simulated: float) -> Point | None:
+def _decide(rig: LappingRig, w: _Window, settings: AnalysisSettings,
+            simulated: float) -> Point | None:
+    """The quick verdict, or None when the quick evidence does not decide."""
+    tangent = w.tangent()
+    px, pv = w.strobe_series()
+    if not (math.isfinite(tangent) and math.isfinite(w.low) and math.isfinite(w.high)
+            and np.all(np.isfinite(px)) and np.all(np.isfinite(pv))):
+        return None   # the kernel stopped (non-finite state): the analyser reports it
     seconds = w.steps * rig.grid.step_seconds
     b = rig.params.backlash
     mesh_period = 1 / rig.params.mesh_frequency
     contact = contact_from_counts(w.drive, w.back, seconds, mesh_period, w.low / b, w.high / b)
-    tangent = w.tangent()
-    px, pv = w.strobe_series()
     found = detect_period_detail(np.column_stack((px, pv)), settings.max_period,
                                  settings.period_relative_tolerance,
                                  settings.period_absolute_tolerance, settings.period_min_repeats)
@@ -198,8 +204,8 @@ def continue_row(base: RigParameters, x_name: str, x_values: list[Any], settle: 
     points = []
     for i, value in enumerate(x_values):
         params = base.replace(**{x_name: value})
-        if rig is None:
-            rig = LappingRig(params)
+        if rig is None or not all(math.isfinite(v) for v in rig.state()):
+            rig = LappingRig(params)   # the start, or after a point whose integration failed
         elif x_name == 'ultrasonic_amplitude':
             rig.amplitude = params.ultrasonic_amplitude
         else:
