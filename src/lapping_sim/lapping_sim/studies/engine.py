@@ -144,6 +144,8 @@ def run_tasks(function: Callable[[Any], Any], tasks: Sequence[Any],
         except (OSError, TimeoutError) as error:
             raise StudyError(f'cannot reach the Dask scheduler at {scheduler}: {error}') from None
         cluster = None
+        if workers is not None:
+            log(f'{label}: --workers {workers} ignored: the cluster at {scheduler} has its own')
         connected = len(client.scheduler_info()['workers'])
         log(f'{label}: scheduler {scheduler}, {connected} workers, dashboard {client.dashboard_link}'
             + ('' if connected else ' (the tasks wait for a `dask worker` to connect)'))
