@@ -170,28 +170,32 @@ def test_an_interrupted_map_is_finished_by_a_rerun_computing_only_what_is_missin
     assert f'({ROWS - kept} rows computed, {kept} reused)' in result.stdout
     assert f'{kept} of {ROWS} rows already in' in result.stderr
     assert table(tmp_path) == reference
-    again = lapping_sim(*MAP, '--workers', '0', '--out', str(tmp_path))   # nothing left to do
-    assert f'(0 rows computed, {ROWS} reused)' in again.stdout
+
+
+def test_a_finished_map_rerun_computes_nothing(reference, tmp_path, capsys):
+    check_manifest(tmp_path, small_study().manifest())
+    (tmp_path / 'points.csv').write_bytes(reference)
+    assert main([*MAP, '--workers', '0', '--out', str(tmp_path)]) == 0
+    assert f'(0 rows computed, {ROWS} reused)' in capsys.readouterr().out
     assert table(tmp_path) == reference
 
 
-def test_a_torn_last_line_and_an_unfinished_row_are_recomputed(reference, tmp_path):
+def test_a_torn_last_line_and_an_unfinished_row_are_recomputed(reference, tmp_path, capsys):
     lines = reference.decode().splitlines(keepends=True)
     torn = lines[1 + 2 * WIDTH + 3][:9]     # a write cut short
     (tmp_path / 'points.csv').write_text(''.join(lines[:1 + 2 * WIDTH + 3]) + torn)
     check_manifest(tmp_path, small_study().manifest())
-    result = lapping_sim(*MAP, '--workers', '0', '--out', str(tmp_path))
-    assert f'({ROWS - 2} rows computed, 2 reused)' in result.stdout
+    assert main([*MAP, '--workers', '0', '--out', str(tmp_path)]) == 0
+    assert f'({ROWS - 2} rows computed, 2 reused)' in capsys.readouterr().out
     assert table(tmp_path) == reference
 
 
-def test_a_different_study_in_the_output_directory_is_refused(reference, tmp_path):
+def test_a_different_study_in_the_output_directory_is_refused(reference, tmp_path, capsys):
     check_manifest(tmp_path, small_study().manifest())
     (tmp_path / 'points.csv').write_bytes(reference)
     other = [a if a != '0.3' else '0.4' for a in MAP]
-    result = lapping_sim(*other, '--workers', '0', '--out', str(tmp_path), check=False)
-    assert result.returncode == 2
-    assert 'holds a different study (it differs in window)' in result.stderr
+    assert main([*other, '--workers', '0', '--out', str(tmp_path)]) == 2
+    assert 'holds a different study (it differs in window)' in capsys.readouterr().err
     assert table(tmp_path) == reference
 
 
