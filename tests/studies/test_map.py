@@ -63,6 +63,8 @@ def reference(tmp_path_factory) -> bytes:
     regimes = {line.split(',')[5] for line in lines[1:]}
     assert {'no separation', 'periodic impacts', 'chaotic'} <= regimes   # a map worth comparing
     assert (out / 'map.png').stat().st_size > 20_000
+    line = (out / 'operating_line.csv').read_text().splitlines()
+    assert line[0] == 'mean_torque,ultrasonic_amplitude' and len(line) == 4
     return data
 
 

@@ -109,7 +109,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def cmd_map(args: argparse.Namespace) -> int:
     from ..studies.axes import parse_axis
-    from ..studies.map import DIRECTIONS, Study, operating_line, run_study
+    from ..studies.map import DIRECTIONS, Study, operating_line, run_study, write_operating_line
     params = rig_from(args).params
     if args.bench:
         from ..studies import bench
@@ -136,6 +136,7 @@ def cmd_map(args: argparse.Namespace) -> int:
                       f'{args.params_file or args.preset}: operating map')
     for y_value, x_value in line:
         print(f'operating line: {study.y.name} = {y_value:g} -> {study.x.name} = {x_value:g}')
+    print(f'operating line: {write_operating_line(out / "operating_line.csv", study, line)}')
     print(f'table: {out / "points.csv"} ({outcome.computed} rows computed, {outcome.reused} reused)')
     print(f'plot: {figure}')
     return 0

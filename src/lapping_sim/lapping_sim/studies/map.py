@@ -195,6 +195,14 @@ def operating_line(rows: list[dict[str, str]], study: Study) -> list[tuple[Any, 
     return line
 
 
+def write_operating_line(path: Path, study: Study, line: list[tuple[Any, float]]) -> Path:
+    """The operating line as a CSV: y, then x (empty where no x gave periodic impacts)."""
+    text = [f'{study.y.name},{study.x.name}'] + [
+        f'{table.cell(y)},{"" if math.isnan(x) else table.cell(x)}' for y, x in line]
+    Path(path).write_text('\n'.join(text) + '\n')
+    return Path(path)
+
+
 def numeric(rows: list[dict[str, str]], column: str) -> np.ndarray:
     return np.array([table.parse_float(r[column]) for r in rows])
 

@@ -30,7 +30,8 @@ MANIFEST_NAME = 'study.json'
 Row = dict[str, Any]
 
 
-def _text(value: Any) -> str:
+def cell(value: Any) -> str:
+    """A value as the table writes it (repr for floats: reading back loses nothing)."""
     if value is None:
         return ''
     if isinstance(value, (bool, np.bool_)):
@@ -43,7 +44,7 @@ def _text(value: Any) -> str:
 
 
 def format_row(row: Row) -> list[str]:
-    return [_text(row[name]) for name in COLUMNS]
+    return [cell(row[name]) for name in COLUMNS]
 
 
 def append_rows(path: Path, rows: Iterable[Row]) -> None:
