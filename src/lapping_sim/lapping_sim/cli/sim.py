@@ -107,23 +107,28 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _map_bench(args: argparse.Namespace) -> int:
+    from ..studies import bench
+    figures = bench.run(rig_from(args).params, args.settle, args.window, _log)
+    print(f'sweep (full analysis) {figures["sweep_points_per_second"]:.3g} points/s per core; '
+          f'map {figures["map_points_per_second_1"]:.3g} points/s on 1 worker '
+          f'({figures["speedup_per_core"]:.2f}x per core, {100 * figures["quick_fraction"]:.0f}% '
+          f'of points decided by the quick evidence), {figures["map_points_per_second_2"]:.3g} '
+          f'on 2; tables identical: {bool(figures["identical"])}')
+    print(' '.join(f'{k}={figures[k]:.4g}' for k in ('sweep_points_per_second', 'speedup_per_core',
+                                                     'quick_fraction', 'identical')))
+    print(' '.join(f'{k}={figures[k]:.4g}' for k in ('map_points_per_second_1',
+                                                     'map_points_per_second_2', 'scaling')))
+    return 0
+
+
 def cmd_map(args: argparse.Namespace) -> int:
+    from ..plots import plot_map
     from ..studies.axes import parse_axis
     from ..studies.map import DIRECTIONS, Study, operating_line, run_study, write_operating_line
-    params = rig_from(args).params
     if args.bench:
-        from ..studies import bench
-        figures = bench.run(params, args.settle, args.window, _log)
-        print(f'sweep (full analysis) {figures["sweep_points_per_second"]:.3g} points/s per core; '
-              f'map {figures["map_points_per_second_1"]:.3g} points/s on 1 worker '
-              f'({figures["speedup_per_core"]:.2f}x per core, {100 * figures["quick_fraction"]:.0f}% '
-              f'of points decided by the quick evidence), {figures["map_points_per_second_2"]:.3g} '
-              f'on 2; tables identical: {bool(figures["identical"])}')
-        print(' '.join(f'{k}={figures[k]:.4g}' for k in ('sweep_points_per_second', 'speedup_per_core',
-                                                         'quick_fraction', 'identical')))
-        print(' '.join(f'{k}={figures[k]:.4g}' for k in ('map_points_per_second_1',
-                                                         'map_points_per_second_2', 'scaling')))
-        return 0
+        return _map_bench(args)
+    params = rig_from(args).params
     study = Study(params, parse_axis(args.x, '--x'), parse_axis(args.y, '--y'),
                   DIRECTIONS[args.direction], args.settle, args.window)
     out = Path(args.out)
@@ -131,7 +136,6 @@ def cmd_map(args: argparse.Namespace) -> int:
          f'{len(study.tasks())} rows...')
     outcome = run_study(study, out, args.scheduler, args.workers, _log)
     line = operating_line(outcome.rows, study)
-    from ..plots import plot_map
     figure = plot_map(outcome.rows, study, line, out / 'map.png',
                       f'{args.params_file or args.preset}: operating map')
     for y_value, x_value in line:
