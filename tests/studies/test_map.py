@@ -228,8 +228,6 @@ def test_a_map_row_equals_the_sweep_at_the_same_points(reference, tmp_path):
     (['--y', 'te_kind=0:1:2'], ["'te_kind'", 'not a numeric parameter']),
     (['--y', 'teeth_1=10:11:3'], ["'teeth_1'", 'integers', '1 <= teeth_1 <= 500']),
     (['--y', 'ultrasonic_amplitude=0:1:2'], ["'ultrasonic_amplitude'", 'must be different']),
-    (['--y', 'ultrasonic_frequency=21000:21000.001:2'], ["'mesh_frequency'", 'no common period',
-                                                         'ultrasonic_frequency = 21000.001']),
 ])
 def test_bad_axes_are_refused_by_name_and_range_before_any_work(tmp_path, capsys, axis, words):
     args = list(MAP)

@@ -129,7 +129,7 @@ def evaluate(rig: LappingRig, settle: float, window: float,
     settle_steps = rig.steps_for(settle)
     rig.advance(settle_steps)
     simulated = settle_steps
-    steps = QUICK_STROBES * rig.grid.steps_per_strobe
+    steps = rig.steps_for(QUICK_STROBES * rig.derived.strobe_period)
     for _ in range(quick_windows):
         quick = _Window()
         quick.add(rig.advance(steps, decimation=steps, lyapunov=True))
