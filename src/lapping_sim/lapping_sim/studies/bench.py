@@ -23,8 +23,10 @@ from .engine import Log, local_cluster
 from .map import Study, compute_row
 from .point import continue_row, evaluate
 
-BENCH_X = Axis('ultrasonic_amplitude', tuple(float(v) for v in np.linspace(0.0, 20.0, 21)), 'N m')
-BENCH_Y = Axis('mean_torque', tuple(float(f'{v:.12g}') for v in np.linspace(2.0, 6.0, 16)), 'N m')
+# Many short rows (32 tasks of 11 points), so that the last row on one worker while the
+# other waits is a small part of the time two workers take.
+BENCH_X = Axis('ultrasonic_amplitude', tuple(float(v) for v in np.linspace(0.0, 20.0, 11)), 'N m')
+BENCH_Y = Axis('mean_torque', tuple(float(f'{v:.12g}') for v in np.linspace(2.0, 6.0, 32)), 'N m')
 REFERENCE_AMPLITUDES = (0.0, 4.0, 8.0, 12.0, 16.0, 20.0)   # N m: every regime of the row
 BENCH_ROUNDS = 3
 
