@@ -15,7 +15,8 @@ from ros_run import find_executable
 @pytest.mark.parametrize('changes, named, words', [
     ({'backlash': 1e-300}, 'backlash', 'not well scaled'),
     ({'backlash': 1e-14}, 'backlash', 'not well scaled'),     # Fm = 3.3e8 backlashes
-    ({'j1': 1e-300}, 'steps_per_period', 'steps per simulated second'),
+    ({'j1': 1e-300, 'integrator': 'rk4'}, 'steps_per_period', 'steps per simulated second'),
+    ({'j1': 1e-300}, 'mesh_stiffness', 'steps per simulated second'),   # exact: 2 per period
     ({'j1': 1e-300, 'j2': 1e-300}, 'j1', 'equivalent mass'),   # m_eq underflows to 0
     ({'backlash': 1e-300, 'mesh_stiffness': 1e-300}, 'backlash', 'force scale'),
 ])

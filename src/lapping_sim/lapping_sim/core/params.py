@@ -262,6 +262,6 @@ def check_runnable(p: RigParameters, d: Derived) -> Derived:
     if rate > MAX_STEP_RATE:
         name = 'steps_per_period' if p.integrator == 'rk4' else 'mesh_stiffness'
         raise ParameterError(name, getattr(p, name), f'with f_n = {d.natural_frequency:.4g} Hz '
-                             f'the step grid needs {rate:.3g} steps per simulated second '
+                             '(from mesh_stiffness and the inertias) the step grid needs {rate:.3g} steps per simulated second '
                              f'(at most {MAX_STEP_RATE:g})')
     return d
