@@ -113,10 +113,9 @@ def test_reset_returns_to_the_initial_condition(rig, ros):
     ('backlash', 0.0),                  # the range is open at 0: the core refuses it
     ('integrator', 'euler'),            # not one of exact, rk4 (any mesh frequency is valid now)
     ('te_kind', 'square'),
-    ('publish_sample_rate', 1e8),       # faster than the integration steps
+    ('publish_sample_rate', 1e8),       # above its range
     ('ultrasonic_amplitude', 31.0),     # above max_amplitude
     ('real_time_factor', 0.0),
-    ('real_time_factor', 1000.0),       # one chunk would exceed MAX_CHUNK_STEPS
     ('backlash', 1e-300),               # degenerate: the equation is not well scaled
     ('damping_ratoi', 0.5),             # a typo
     ('damping_ratio', 'high'),          # a wrong type

@@ -15,7 +15,9 @@ from node_harness import diagnostics_values
 
 def test_a_huge_step_is_refused_and_a_long_one_starves_nothing(ros, start_simulator):
     clock = ros.collect(Clock, '/clock', qos.CLOCK)
-    sim = start_simulator('-p', 'lockstep:=true', namespace='/stepping')
+    # 0.5 s of simulated time per chunk: 10,000 chunks take minutes, whichever integrator
+    sim = start_simulator('-p', 'lockstep:=true', '-p', 'real_time_factor:=50.0',
+                          namespace='/stepping')
     refused = ros.call(Step, '/stepping/lapping/step', Step.Request(chunks=4294967295))  # -1
     assert not refused.success and 'at most 10000' in refused.message, refused.message
     client = ros.node.create_client(Step, '/stepping/lapping/step')
@@ -24,7 +26,7 @@ def test_a_huge_step_is_refused_and_a_long_one_starves_nothing(ros, start_simula
     ros.spin_for(1.0)
     before = len(clock)
     asked = time.monotonic()
-    assert ros.get_parameters(sim.node_name, 'real_time_factor') == [1.0]
+    assert ros.get_parameters(sim.node_name, 'real_time_factor') == [50.0]
     answered = time.monotonic() - asked
     ros.spin_for(1.0)
     assert not stepping.done(), 'the step finished before it could be tested'
@@ -59,8 +61,9 @@ def test_the_gate_holds_the_rig_until_its_consumers_get_sequence_1(ros, start_si
 
 def test_a_rig_that_waits_too_long_starts_anyway_and_says_so(ros, start_simulator):
     forces = ros.collect(LappingForce, '/impatient/lapping/force')
-    sim = start_simulator('-p', 'wait_for_subscribers:=3', '-p', 'wait_timeout:=1.0',
+    # 3 s: the test's own subscription is matched by then (discovery), the other two never come
+    sim = start_simulator('-p', 'wait_for_subscribers:=3', '-p', 'wait_timeout:=3.0',
                           namespace='/impatient')
     assert ros.spin_until(lambda: len(forces) >= 5, 60.0), sim.output()
-    assert 'starting after 1 s without every consumer ready' in sim.output()
+    assert 'starting after 3 s without every consumer ready' in sim.output()
     assert 'lapping/force has 1' in sim.output()

@@ -1,7 +1,8 @@
 """The scenario player (`ros2 run lapping_sim scenario_player`): an amplitude schedule on the rig.
 
-It publishes each step's T_a on lapping/ultrasonic_amplitude when the rig's simulated
-time (/clock: the player always runs with use_sim_time) reaches the step, repeats the
+It starts once it has the rig's /clock and its command publisher has matched the rig's
+subscription (a command sent before that would be lost), then publishes each step's T_a on
+lapping/ultrasonic_amplitude when the rig's simulated time (/clock: the player always runs with use_sim_time) reaches the step, repeats the
 command every republish_period wall seconds (so a rig with a command_timeout dead-man
 switch stays armed), logs one line per step and one when the schedule ends, and with
 exit_when_done exits then. Started against a rig whose time is already past the end of
@@ -41,7 +42,9 @@ class ScenarioPlayer(Node):
 
     def on_tick(self):
         now = self.get_clock().now().nanoseconds * 1e-9   # 0 until the first /clock
-        if self.origin is None and now > 0:
+        if self.origin is None:
+            if now <= 0 or not self.publisher.get_subscription_count():
+                return   # no /clock yet, or the rig's command subscription unmatched: lost
             self.origin = now if now >= self.schedule.duration else 0.0
             if self.origin:
                 self.get_logger().warning(

@@ -44,7 +44,7 @@ SERVICES = (
 )
 
 DEFAULT_SAMPLE_RATE = DEFAULT_PUBLISH_SAMPLE_RATE
-MAX_CHUNK_STEPS = 5_000_000   # RK4 steps in one chunk: about 0.1 s of one callback
+MAX_CHUNK_STEPS = 5_000_000   # integration steps in one chunk: about 0.1 s of one callback
 MAX_STEP_CHUNKS = 10_000      # chunks one /lapping/step request may ask for (100 s at 10 ms)
 DATA_TOPICS = ('lapping/force', 'lapping/deflection', 'lapping/poincare')
 
@@ -53,15 +53,17 @@ PRESET = Spec('preset', DEFAULT_PRESET, 'shipped preset giving the defaults of t
 NODE = (
     PRESET,
     Spec('chunk_period', 0.01, 'wall-clock period of the integration timer', 's', 1e-3, 1.0,
-         also=f'refused where one chunk would exceed {MAX_CHUNK_STEPS:,} RK4 steps'),
+         also=f'refused where one chunk would exceed {MAX_CHUNK_STEPS:,} integration steps'),
     Spec('real_time_factor', 1.0, 'simulated seconds per wall second; one chunk is '
          'real_time_factor x chunk_period of simulated time', '1', 1e-4, 1000.0,
-         also=f'refused where one chunk would exceed {MAX_CHUNK_STEPS:,} RK4 steps'),
+         also=f'refused where one chunk would exceed {MAX_CHUNK_STEPS:,} integration steps'),
     Spec('publish_sample_rate', DEFAULT_SAMPLE_RATE, 'rate of the published samples in '
          'simulated time, rounded to a whole number of integration steps; statistics use '
          'every step. The default resolves the 21 kHz ultrasonic motion (about 5 samples per '
-         'cycle); below 2 f_a it aliases', 'Hz', 1.0, 1e9,
-         also='refused above the integration rate 1/step (3.0e6 Hz on paper-regimes)'),
+         'cycle); below 2 f_a it aliases. The exact integrator steps at least this often; RK4 keeps '
+         'its own step', 'Hz', 1.0, 1e7,
+         also='with integrator rk4, refused above its integration rate 1/step (3.0e6 Hz on '
+              'paper-regimes)'),
     Spec('max_amplitude', 30.0, 'commands on lapping/ultrasonic_amplitude above it are clamped '
          'to it; the upper bound of ultrasonic_amplitude', 'N m', 0.0, 1e5, read_only=True),
     Spec('command_timeout', 0.0, 'dead-man switch on the steady clock: with no command for '
@@ -113,7 +115,7 @@ def check(values: dict[str, Any], changed: set[str]) -> None:
     blame = next((n for n in (*parameter_names(), *NODE_NAMES) if n in changed), None)
     try:
         rig = rig_of(values)
-        step = step_grid(rig, derive(rig)).step_seconds
+        step = step_grid(rig, derive(rig), values['publish_sample_rate']).step_seconds
     except ParameterError as error:
         if blame is None or error.name in changed:
             raise
@@ -126,7 +128,7 @@ def check(values: dict[str, Any], changed: set[str]) -> None:
     steps = values['real_time_factor'] * values['chunk_period'] / step
     if steps > MAX_CHUNK_STEPS:
         name = blame or 'real_time_factor'
-        raise ParameterError(name, values[name], f'one chunk would hold {steps:.3g} RK4 steps, '
+        raise ParameterError(name, values[name], f'one chunk would hold {steps:.3g} integration steps, '
                              f'above {MAX_CHUNK_STEPS:,}: lower real_time_factor or chunk_period')
 
 

@@ -37,7 +37,7 @@ class SimulatorNode(Node):
         super().__init__('simulator')
         self.p = p = NodeParameters(self, sim_params.specs_for(self._parameter_overrides),
                                     sim_params.check, self.on_change)
-        self.rig = LappingRig(sim_params.rig_of(p.values))
+        self.rig = LappingRig(sim_params.rig_of(p.values), p['publish_sample_rate'])
         self.rig.advance(0)  # load the compiled kernel now, not in the first chunk
         pub = self.create_publisher
         self.pubs = tuple(pub(kind, topic, qos.DATA) for kind, topic in zip(
@@ -113,8 +113,9 @@ class SimulatorNode(Node):
         """Apply an accepted change: T_a at once, a physical change rebuilds the rig."""
         if 'ultrasonic_amplitude' in changes:
             self.amplitude.set(changes['ultrasonic_amplitude'])
-        if PHYSICAL & set(changes):
-            self.rig = self.rig.rebuilt(sim_params.rig_of(self.p.values))
+        if PHYSICAL & set(changes) or 'publish_sample_rate' in changes:   # the exact step serves it
+            self.rig = self.rig.rebuilt(sim_params.rig_of(self.p.values),
+                                        self.p['publish_sample_rate'])
             self.get_logger().info(f'rig rebuilt at t = {self.rig.time:.9g} s')
         self.set_decimation()
         if 'chunk_period' in changes:
