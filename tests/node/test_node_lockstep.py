@@ -11,7 +11,7 @@ from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
 from ros_run import find_package_prefix
 
-CHUNK_PERIOD, RTF, RATE = 0.01, 0.2, 50000.0   # 2 ms (6000.75 steps) of simulated time per chunk
+CHUNK_PERIOD, RTF, RATE = 0.01, 0.2, 50000.0   # 2 ms of simulated time per chunk
 # (chunks to step, amplitude set through the ultrasonic_amplitude parameter before them)
 SCRIPT = ((3, None), (2, 10.0), (5, None), (4, 16.5), (1, 0.0))
 
@@ -49,7 +49,7 @@ def runs(ros, start_simulator):
 
 def offline():
     """The same amplitude history and chunking through the core, without ROS."""
-    rig = LappingRig(load_preset())
+    rig = LappingRig(load_preset(), RATE)   # as the node builds it: the step serves RATE
     decimation = round(1 / (RATE * rig.grid.step_seconds))
     carry, chunks = 0.0, []
     for count, amplitude in SCRIPT:

@@ -108,7 +108,7 @@ def test_every_parameter_is_described_and_enforced_as_described(nodes, ros, name
 
 @pytest.mark.parametrize('executable, args, words', [
     ('simulator', ['-p', 'damping_ratoi:=0.5'], ["'damping_ratoi'", "did you mean 'damping_ratio'"]),
-    ('simulator', ['-p', 'publish_sample_rate:=1e9'], ["'publish_sample_rate'", 'integration rate']),
+    ('simulator', ['-p', 'publish_sample_rate:=1e9'], ["'publish_sample_rate'", 'must be <= 1e+07 Hz']),
     ('simulator', ['-p', 'real_time_factor:=fast'], ["'real_time_factor'", 'must be a number']),
     ('simulator', ['-p', 'backlash:=1e-300'], ["'backlash'", 'not well scaled']),
     ('simulator', ['-p', 'mesh_stiffness:=0.0'], ["'mesh_stiffness'", 'must be > 0']),
