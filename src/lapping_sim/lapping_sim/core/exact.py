@@ -57,6 +57,7 @@ MAX_DEPTH = 48                # halvings of a step before an undecided interval 
 MAX_SPLITS = 400              # halvings per segment (a budget: undecided beyond it is accepted)
 MAX_TERMS = 64                # Taylor terms at most (a step holds at most half a period)
 STACK = MAX_DEPTH + 2
+TERM_BINS = 32                # offsets within a step at which the number of terms is tabled
 
 # Counters of the work done (int_stats slots after the kernel's own).
 I_EVALUATIONS = N_INT_STATS   # evaluations at a partial length (series, Newton, extremes)
@@ -100,27 +101,45 @@ def _transition(contact, length, zeta, damped):
 
 @njit(cache=True, inline='always')
 def _taylor(series_x, series_v, n_terms, x0, v0, const, kappa, two_zeta, ca, sa, ce, se,
-            power_a, power_e, inverse_factorial):
+            pattern, inverse_factorial):
     """Taylor coefficients of x (series_x) and x' (series_v) at a segment start, from the
     equation: x^(n+2) = F^(n) - 2 zeta x^(n+1) - kappa x^(n), the forcing's derivatives in
-    closed form (power_a[n] = Fa Omega^n, power_e[n] = eps nu^2 nu^n)."""
+    closed form: F^(n) = pattern[0, n] sin + pattern[1, n] cos of the ultrasonic phase, and
+    rows 2, 3 of the mesh phase (see _forcing_pattern); row 4 is scratch. The forcing comes
+    first, in a loop free of branches, so that the recurrence is one chain of FMAs."""
+    forcing = pattern[4]
+    for n in range(n_terms):
+        forcing[n] = pattern[0, n] * sa + pattern[1, n] * ca + pattern[2, n] * se + pattern[3, n] * ce
     series_x[0] = x0
-    d0, d1 = v0, const + power_a[0] * sa + power_e[0] * se - two_zeta * v0 - kappa * x0
+    d0, d1 = v0, const + forcing[0] - two_zeta * v0 - kappa * x0
     for n in range(1, n_terms):
         series_x[n] = d0 * inverse_factorial[n]
-        q = n & 3
-        if q == 0:
-            f = power_a[n] * sa + power_e[n] * se
-        elif q == 1:
-            f = power_a[n] * ca + power_e[n] * ce
-        elif q == 2:
-            f = -(power_a[n] * sa + power_e[n] * se)
-        else:
-            f = -(power_a[n] * ca + power_e[n] * ce)
-        d0, d1 = d1, f - two_zeta * d1 - kappa * d0
+        d0, d1 = d1, (forcing[n] - kappa * d0) - two_zeta * d1
     for n in range(n_terms - 1):
         series_v[n] = (n + 1) * series_x[n + 1]
     series_v[n_terms - 1] = 0.0
+
+
+@njit(cache=True)
+def _forcing_pattern(fa, omega, te_force, nu):
+    """Rows of F^(n) = d^n/dtau^n (fa sin(omega tau) + te_force sin(nu tau)) at tau = 0, per
+    sin and cos of each phase: (+sin, +cos, -sin, -cos) times fa omega^n in turn."""
+    pattern = np.zeros((5, MAX_TERMS))
+    power_a, power_e = fa, te_force
+    for n in range(MAX_TERMS):
+        q = n & 3
+        sign = 1.0 if q < 2 else -1.0
+        pattern[0 if q % 2 == 0 else 1, n] = sign * power_a
+        pattern[2 if q % 2 == 0 else 3, n] = sign * power_e
+        power_a *= omega
+        power_e *= nu
+    return pattern
+
+
+@njit(cache=True, inline='always')
+def _terms(terms_at, t, bins_per_length):
+    """Taylor terms enough for an offset t into a segment (at most a step)."""
+    return terms_at[min(TERM_BINS, int(t * bins_per_length) + 1)]
 
 
 @njit(cache=True, inline='always')
@@ -135,27 +154,57 @@ def _horner(series_x, series_v, n_terms, t):
 
 
 @njit(cache=True, inline='always')
-def _sign_change(series, slopes, n_terms, t0, t1, g0, g1, h):
-    """Where the polynomial of series (slopes: its derivative's) changes sign between t0
-    and t1: Newton from the chord's root, safeguarded by bisection."""
+def _extremum(series, slopes, curvatures, n_terms, t0, t1, g0, g1, h):
+    """The polynomial of series at its extremum between t0 and t1, where its slope (the
+    polynomial of slopes, whose derivative is that of curvatures) goes from g0 to g1 of
+    opposite signs: Newton from the chord's root, safeguarded by bisection, all three in
+    one pass. Once a Newton step is below 1e-6 h the value follows from the quadratic
+    through the last point, to O(step^3): no further evaluation."""
     lo, hi, g_lo = t0, t1, g0
     t = t0 + (t1 - t0) * g0 / (g0 - g1)
+    y = 0.0
     for _ in range(60):
-        g, dg = _horner(series, slopes, n_terms, t)
-        if g == 0.0:
+        y = series[n_terms - 1]
+        g = slopes[n_terms - 1]
+        dg = curvatures[n_terms - 1]
+        for i in range(n_terms - 2, -1, -1):
+            y = y * t + series[i]
+            g = g * t + slopes[i]
+            dg = dg * t + curvatures[i]
+        if g == 0.0 or abs(hi - lo) <= 4e-16 * h:
             break
         if (g > 0.0) == (g_lo > 0.0):
             lo, g_lo = t, g
         else:
             hi = t
-        tn = t - g / dg if dg != 0.0 else 0.5 * (lo + hi)
+        step = -g / dg if dg != 0.0 else math.inf
+        tn = t + step
         if not (min(lo, hi) < tn < max(lo, hi)):
-            tn = 0.5 * (lo + hi)
-        if abs(tn - t) <= 2e-16 * h or abs(hi - lo) <= 4e-16 * h:
+            t = 0.5 * (lo + hi)
+        elif abs(step) <= 1e-6 * h:
+            return y + g * step + 0.5 * dg * step * step
+        else:
             t = tn
+    return y
+
+
+@njit(cache=True, inline='always')
+def _hermite_root(ga, gb, sa, sb):
+    """Where, in (0, 1), the cubic Hermite of end values ga > 0 >= gb and end slopes sa, sb
+    (per unit interval) vanishes: Newton from the chord's root, kept inside the interval."""
+    s = ga / (ga - gb)
+    for _ in range(3):
+        s2 = s * s
+        p = ga * (2.0 * s2 * s - 3.0 * s2 + 1.0) + sa * (s2 * s - 2.0 * s2 + s) + gb * (
+            3.0 * s2 - 2.0 * s2 * s) + sb * (s2 * s - s2)
+        dp = 6.0 * (ga - gb) * (s2 - s) + sa * (3.0 * s2 - 4.0 * s + 1.0) + sb * (3.0 * s2 - 2.0 * s)
+        if dp == 0.0:
             break
-        t = tn
-    return t
+        sn = s - p / dp
+        if not (0.0 < sn < 1.0):
+            break
+        s = sn
+    return s
 
 
 @njit(cache=True, inline='always')
@@ -264,20 +313,24 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     coef = np.zeros(MAX_TERMS)
     dcoef = np.zeros(MAX_TERMS)
     acoef = np.zeros(MAX_TERMS)      # x''
-    wcoef = np.zeros(MAX_TERMS)      # W' = 2 zeta x'' + x' in contact
+    wvalue = np.zeros(MAX_TERMS)     # W + region = 2 zeta x' + x in contact
+    wcoef = np.zeros(MAX_TERMS)      # W' = 2 zeta x'' + x'
     w2coef = np.zeros(MAX_TERMS)     # W''
-    rho = (max(1.0, omega, nu) + two_zeta) * h
-    n_terms, term = 1, 1.0
-    while n_terms < MAX_TERMS and (term > 1e-18 or n_terms < 6):
-        term *= rho / n_terms
-        n_terms += 1
-    power_a = np.empty(MAX_TERMS)
-    power_e = np.empty(MAX_TERMS)
+    # (fewer terms where the series is evaluated nearer its start: terms_at[j] serves
+    # offsets up to j / TERM_BINS of a step)
+    terms_at = np.empty(TERM_BINS + 1, dtype=np.int64)
+    for j in range(TERM_BINS + 1):
+        rho = (max(1.0, omega, nu) + two_zeta) * h * max(j, 1) / TERM_BINS
+        n_terms, term = 1, 1.0
+        while n_terms < MAX_TERMS and (term > 1e-18 or n_terms < 6):
+            term *= rho / n_terms
+            n_terms += 1
+        terms_at[j] = n_terms
+    bins_per_length = TERM_BINS / h
+    pattern = _forcing_pattern(fa, omega, te_force, nu)
     inverse_factorial = np.empty(MAX_TERMS)
-    power_a[0], power_e[0], inverse_factorial[0] = fa, te_force, 1.0
+    inverse_factorial[0] = 1.0
     for n in range(1, MAX_TERMS):
-        power_a[n] = power_a[n - 1] * omega
-        power_e[n] = power_e[n - 1] * nu
         inverse_factorial[n] = inverse_factorial[n - 1] / n
 
     x = state[S_U]
@@ -361,6 +414,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                 hv0 = (omega * (har[ri] * pca - hai[ri] * psa)
                        + nu * (her[ri] * pce - hei[ri] * pse))
                 built = False
+                n_terms = _terms(terms_at, length, bins_per_length)
                 if whole:
                     dx = x - hx0
                     dv = v - hv0
@@ -372,7 +426,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     ve = p21 * dx + p22 * dv + hv1 + const[ri] * full[ri, 5]
                 elif length > 0.0:
                     _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
-                            psa, pce, pse, power_a, power_e, inverse_factorial)
+                            psa, pce, pse, pattern, inverse_factorial)
                     built = True
                     xe, ve = _horner(coef, dcoef, n_terms, length)
                     if with_tangent:
@@ -436,13 +490,15 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             lo, hi = a, bb
                             ga = sign * (xa - boundary)
                             gb = sign * (xb - boundary)
-                            r = a + span * ga / (ga - gb)
+                            # first guess: the root of the cubic Hermite through the ends
+                            r = a + span * _hermite_root(ga, gb, sign * va * span, sign * vb * span)
+                            n_newton = _terms(terms_at, bb, bins_per_length)
                             if not built:
                                 _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
-                            psa, pce, pse, power_a, power_e, inverse_factorial)
+                            psa, pce, pse, pattern, inverse_factorial)
                                 built = True
                             for _it in range(60):
-                                xr, vr = _horner(coef, dcoef, n_terms, r)
+                                xr, vr = _horner(coef, dcoef, n_newton, r)
                                 evaluations += 1
                                 g = sign * (xr - boundary)
                                 if g == 0.0:
@@ -455,7 +511,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                 rn = r - g / rate if rate != 0.0 else 0.5 * (lo + hi)
                                 if not (lo < rn < hi):
                                     rn = 0.5 * (lo + hi)
-                                if abs(rn - r) <= 2e-16 * h or hi - lo <= 4e-16 * h:
+                                # quadratic convergence: a step below 1e-8 h leaves an
+                                # error of order its square (x'' / x') after it
+                                if abs(rn - r) <= 1e-8 * h or hi - lo <= 4e-16 * h:
                                     r = rn
                                     break
                                 r = rn
@@ -465,9 +523,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         splits += 1
                         if not built:
                             _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
-                            psa, pce, pse, power_a, power_e, inverse_factorial)
+                            psa, pce, pse, pattern, inverse_factorial)
                             built = True
-                        xm, vm = _horner(coef, dcoef, n_terms, mid)
+                        xm, vm = _horner(coef, dcoef, _terms(terms_at, mid, bins_per_length), mid)
                         evaluations += 1
                         top += 1
                         st_a[top], st_b[top], st_xa[top], st_va[top] = mid, bb, xm, vm
@@ -478,7 +536,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                 if root < 0.0:
                     t_end, x_end, v_end = length, xe, ve
                 else:
-                    _, vr = _horner(coef, dcoef, n_terms, root)
+                    _, vr = _horner(coef, dcoef, _terms(terms_at, root, bins_per_length), root)
                     t_end, x_end, v_end = root, boundary, vr
                 # Exact extremes of x and |W| inside the segment, where the bound |x''| <= m
                 # says they could beat the running ones: at the roots of x' and of W'.
@@ -508,30 +566,29 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     if need_x or need_w:
                         if not built:
                             _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0,
-                                    two_zeta, pca, psa, pce, pse, power_a, power_e,
-                                    inverse_factorial)
+                                    two_zeta, pca, psa, pce, pse, pattern, inverse_factorial)
                             built = True
                         for n in range(n_terms - 1):
                             acoef[n] = (n + 1) * dcoef[n + 1]
                         acoef[n_terms - 1] = 0.0
+                        n_terms = _terms(terms_at, t_end, bins_per_length)
                         if need_x:
-                            t = _sign_change(dcoef, acoef, n_terms, 0.0, t_end, v, v_end, h)
-                            xt = _horner(coef, coef, n_terms, t)[0]
+                            xt = _extremum(coef, dcoef, acoef, n_terms, 0.0, t_end, v, v_end, h)
                             max_x = max(max_x, xt)
                             min_x = min(min_x, xt)
                             evaluations += 1
                         if need_w:
                             for n in range(n_terms):
                                 wcoef[n] = two_zeta * acoef[n] + dcoef[n]
+                                wvalue[n] = two_zeta * dcoef[n] + coef[n]
                             for n in range(n_terms - 1):
                                 w2coef[n] = (n + 1) * wcoef[n + 1]
                             w2coef[n_terms - 1] = 0.0
                             w0 = wcoef[0]
                             w1 = _horner(wcoef, wcoef, n_terms, t_end)[0]
                             if w0 * region > 0.0 > w1 * region:
-                                t = _sign_change(wcoef, w2coef, n_terms, 0.0, t_end, w0, w1, h)
-                                xt, vt = _horner(coef, dcoef, n_terms, t)
-                                peak = max(peak, abs(two_zeta * vt + xt - region))
+                                wt = _extremum(wvalue, wcoef, w2coef, n_terms, 0.0, t_end, w0, w1, h)
+                                peak = max(peak, abs(wt - region))
                                 evaluations += 1
                 if root < 0.0:
                     if with_tangent:
