@@ -154,23 +154,43 @@ def _horner(series_x, series_v, n_terms, t):
 
 
 @njit(cache=True, inline='always')
-def _extremum(series, slopes, curvatures, n_terms, t0, t1, g0, g1, h):
-    """The polynomial of series at its extremum between t0 and t1, where its slope (the
-    polynomial of slopes, whose derivative is that of curvatures) goes from g0 to g1 of
-    opposite signs: Newton from the chord's root, safeguarded by bisection, all three in
-    one pass. Once a Newton step is below 1e-6 h the value follows from the quadratic
-    through the last point, to O(step^3): no further evaluation."""
+def _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega, nu, fa, te_force,
+                 ca, sa, ce, se):
+    """x and its first three derivatives at offset t into a segment, from the closed form
+    anchored at its start: dx, dv the state less the harmonics' particular solution there,
+    c the constant force, (ca, sa), (ce, se) the ultrasonic and mesh phases at the start.
+    One exp and three sin/cos pairs: cheaper than building the series for a few points."""
+    p11, p12, p21, p22, kx, kv = _transition(contact, t, zeta, damped)
+    co, so = math.cos(omega * t), math.sin(omega * t)
+    ca, sa = ca * co - sa * so, sa * co + ca * so
+    co, so = math.cos(nu * t), math.sin(nu * t)
+    ce, se = ce * co - se * so, se * co + ce * so
+    x = p11 * dx + p12 * dv + har * sa + hai * ca + her * se + hei * ce + c * kx
+    v = p21 * dx + p22 * dv + omega * (har * ca - hai * sa) + nu * (her * ce - hei * se) + c * kv
+    kappa = 1.0 if contact else 0.0
+    a = c + fa * sa + te_force * se - 2.0 * zeta * v - kappa * x
+    j = fa * omega * ca + te_force * nu * ce - 2.0 * zeta * a - kappa * v
+    return x, v, a, j
+
+
+@njit(cache=True, inline='always')
+def _extremum(of_force, t0, t1, g0, g1, h, contact, zeta, damped, dx, dv, c, har, hai, her, hei,
+              omega, nu, fa, te_force, ca, sa, ce, se):
+    """The extremum between t0 and t1 of x (of_force False) or of W + region = 2 zeta x' + x
+    (in contact), whose slope goes from g0 to g1 of opposite signs: Newton on the slope from
+    the chord's root, safeguarded by bisection, on the closed form. Once a Newton step is
+    below 1e-6 h the value follows from the quadratic through the last point, to O(step^3):
+    no further evaluation."""
     lo, hi, g_lo = t0, t1, g0
     t = t0 + (t1 - t0) * g0 / (g0 - g1)
     y = 0.0
     for _ in range(60):
-        y = series[n_terms - 1]
-        g = slopes[n_terms - 1]
-        dg = curvatures[n_terms - 1]
-        for i in range(n_terms - 2, -1, -1):
-            y = y * t + series[i]
-            g = g * t + slopes[i]
-            dg = dg * t + curvatures[i]
+        x, v, a, j = _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
+                                  nu, fa, te_force, ca, sa, ce, se)
+        if of_force:
+            y, g, dg = 2.0 * zeta * v + x, 2.0 * zeta * a + v, 2.0 * zeta * j + a
+        else:
+            y, g, dg = x, v, a
         if g == 0.0 or abs(hi - lo) <= 4e-16 * h:
             break
         if (g > 0.0) == (g_lo > 0.0):
@@ -312,10 +332,6 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     # remainder over a whole step is below 1e-18 (rho bounds the growth per derivative)
     coef = np.zeros(MAX_TERMS)
     dcoef = np.zeros(MAX_TERMS)
-    acoef = np.zeros(MAX_TERMS)      # x''
-    wvalue = np.zeros(MAX_TERMS)     # W + region = 2 zeta x' + x in contact
-    wcoef = np.zeros(MAX_TERMS)      # W' = 2 zeta x'' + x'
-    w2coef = np.zeros(MAX_TERMS)     # W''
     # (fewer terms where the series is evaluated nearer its start: terms_at[j] serves
     # offsets up to j / TERM_BINS of a step)
     terms_at = np.empty(TERM_BINS + 1, dtype=np.int64)
@@ -552,6 +568,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         top_w = -1.0 - low_x + two_zeta * fast
                     need_x = (top_x > max_x and v > 0.0 > v_end) or (low_x < min_x and v < 0.0 < v_end)
                     need_w = False
+                    w1_known = False
                     if top_w > peak:
                         # an interior extremum of W needs W' = 2 zeta x'' + x' to change sign
                         jerk_free = const[ri] - two_zeta * v - x
@@ -561,35 +578,33 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                              + te_force * se1) + v_end
                             # a maximum of W on the drive flank, a minimum on the back flank
                             need_w = w0 * region > 0.0 > w1 * region
+                            w1_known = True
                         else:
                             need_w = w0 * region > 0.0
                     if need_x or need_w:
-                        if not built:
-                            _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0,
-                                    two_zeta, pca, psa, pce, pse, pattern, inverse_factorial)
-                            built = True
-                        for n in range(n_terms - 1):
-                            acoef[n] = (n + 1) * dcoef[n + 1]
-                        acoef[n_terms - 1] = 0.0
-                        n_terms = _terms(terms_at, t_end, bins_per_length)
+                        dx = x - hx0
+                        dv = v - hv0
                         if need_x:
-                            xt = _extremum(coef, dcoef, acoef, n_terms, 0.0, t_end, v, v_end, h)
+                            xt = _extremum(False, 0.0, t_end, v, v_end, h, contact, zeta, damped, dx,
+                                           dv, const[ri], har[ri], hai[ri], her[ri], hei[ri], omega,
+                                           nu, fa, te_force, pca, psa, pce, pse)
                             max_x = max(max_x, xt)
                             min_x = min(min_x, xt)
                             evaluations += 1
+                        if need_w and not w1_known:
+                            _, v1, a1, _ = _closed_form(t_end, contact, zeta, damped, dx, dv,
+                                                        const[ri], har[ri], hai[ri], her[ri],
+                                                        hei[ri], omega, nu, fa, te_force, pca, psa,
+                                                        pce, pse)
+                            w1 = two_zeta * a1 + v1
+                            need_w = w1 * region < 0.0
+                            evaluations += 1
                         if need_w:
-                            for n in range(n_terms):
-                                wcoef[n] = two_zeta * acoef[n] + dcoef[n]
-                                wvalue[n] = two_zeta * dcoef[n] + coef[n]
-                            for n in range(n_terms - 1):
-                                w2coef[n] = (n + 1) * wcoef[n + 1]
-                            w2coef[n_terms - 1] = 0.0
-                            w0 = wcoef[0]
-                            w1 = _horner(wcoef, wcoef, n_terms, t_end)[0]
-                            if w0 * region > 0.0 > w1 * region:
-                                wt = _extremum(wvalue, wcoef, w2coef, n_terms, 0.0, t_end, w0, w1, h)
-                                peak = max(peak, abs(wt - region))
-                                evaluations += 1
+                            wt = _extremum(True, 0.0, t_end, w0, w1, h, contact, zeta, damped, dx, dv,
+                                           const[ri], har[ri], hai[ri], her[ri], hei[ri], omega, nu,
+                                           fa, te_force, pca, psa, pce, pse)
+                            peak = max(peak, abs(wt - region))
+                            evaluations += 1
                 if root < 0.0:
                     if with_tangent:
                         tu, tv = p11 * tu + p12 * tv, p21 * tu + p22 * tv
