@@ -156,7 +156,7 @@ def _horner(series_x, series_v, n_terms, t):
 @njit(cache=True, inline='always')
 def _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega, nu, fa, te_force,
                  ca, sa, ce, se):
-    """x and its first three derivatives at offset t into a segment, from the closed form
+    """x and its first four derivatives at offset t into a segment, from the closed form
     anchored at its start: dx, dv the state less the harmonics' particular solution there,
     c the constant force, (ca, sa), (ce, se) the ultrasonic and mesh phases at the start.
     One exp and three sin/cos pairs: cheaper than building the series for a few points."""
@@ -170,39 +170,45 @@ def _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
     kappa = 1.0 if contact else 0.0
     a = c + fa * sa + te_force * se - 2.0 * zeta * v - kappa * x
     j = fa * omega * ca + te_force * nu * ce - 2.0 * zeta * a - kappa * v
-    return x, v, a, j
+    q = -(fa * omega * omega * sa + te_force * nu * nu * se) - 2.0 * zeta * j - kappa * a
+    return x, v, a, j, q
 
 
 @njit(cache=True, inline='always')
-def _extremum(of_force, t0, t1, g0, g1, h, contact, zeta, damped, dx, dv, c, har, hai, her, hei,
-              omega, nu, fa, te_force, ca, sa, ce, se):
+def _extremum(of_force, t0, t1, g0, g1, t, h, contact, zeta, damped, dx, dv, c, har, hai, her,
+              hei, omega, nu, fa, te_force, ca, sa, ce, se):
     """The extremum between t0 and t1 of x (of_force False) or of W + region = 2 zeta x' + x
-    (in contact), whose slope goes from g0 to g1 of opposite signs: Newton on the slope from
-    the chord's root, safeguarded by bisection, on the closed form. Once a Newton step is
-    below 1e-6 h the value follows from the quadratic through the last point, to O(step^3):
-    no further evaluation."""
+    (in contact), whose slope goes from g0 to g1 of opposite signs: Halley's iteration on
+    the slope from t (cubic convergence: the slope's first two derivatives come with it),
+    safeguarded by bisection, on the closed form. Once a step is below 1e-4 h the value
+    follows from the cubic Taylor polynomial at the last point, to O(step^4): no further
+    evaluation."""
     lo, hi, g_lo = t0, t1, g0
-    t = t0 + (t1 - t0) * g0 / (g0 - g1)
     y = 0.0
     for _ in range(60):
-        x, v, a, j = _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
-                                  nu, fa, te_force, ca, sa, ce, se)
+        x, v, a, j, q = _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
+                                     nu, fa, te_force, ca, sa, ce, se)
         if of_force:
-            y, g, dg = 2.0 * zeta * v + x, 2.0 * zeta * a + v, 2.0 * zeta * j + a
+            y, g, dg, ddg = 2.0 * zeta * v + x, 2.0 * zeta * a + v, 2.0 * zeta * j + a, 2.0 * zeta * q + j
         else:
-            y, g, dg = x, v, a
+            y, g, dg, ddg = x, v, a, j
         if g == 0.0 or abs(hi - lo) <= 4e-16 * h:
             break
         if (g > 0.0) == (g_lo > 0.0):
             lo, g_lo = t, g
         else:
             hi = t
-        step = -g / dg if dg != 0.0 else math.inf
+        step = math.inf
+        if dg != 0.0:
+            step = -g / dg
+            bent = dg + 0.5 * ddg * step
+            if bent != 0.0 and abs(0.5 * ddg * step) < 0.5 * abs(dg):
+                step = -g / bent
         tn = t + step
         if not (min(lo, hi) < tn < max(lo, hi)):
             t = 0.5 * (lo + hi)
-        elif abs(step) <= 1e-6 * h:
-            return y + g * step + 0.5 * dg * step * step
+        elif abs(step) <= 1e-4 * h:
+            return y + step * (g + step * (0.5 * dg + step * ddg / 6.0))
         else:
             t = tn
     return y
@@ -248,6 +254,53 @@ def _verdict(ga, gb, da, db, m, length, deep):
             ga + 0.5 * da * length, gb - 0.5 * db * length) > curve:
         return 0
     return 2
+
+
+@njit(cache=True)
+def _segment_extremes(need_x, need_w, w0, w1, at_step_end, x, v, x_end, v_end, t_end, region, h,
+                      contact, zeta, damped, c, dx, dv, har, hai, her, hei, omega, nu, fa,
+                      te_force, ca, sa, ce, se, ca1, sa1, ce1, se1, max_x, min_x, peak):
+    """The running extremes updated by the interior extremum of x (need_x) and of |W|
+    (need_w; w0, w1 the slopes of W at the segment's ends, w1 known only at_step_end) in
+    a segment of length t_end; also the closed-form evaluations done. Not inlined, and
+    scalars only: it runs once or twice per ultrasonic cycle, and kept apart it leaves
+    the step loop small."""
+    evaluations = 0
+    two_zeta = 2.0 * zeta
+    kappa = 1.0 if contact else 0.0
+    # first guesses: the Hermite cubic's root where the end slopes are known from the
+    # equation (at a step's end, whose phases are known), else the chord's
+    a0 = c + fa * sa + te_force * se - two_zeta * v - kappa * x
+    a1 = c + fa * sa1 + te_force * se1 - two_zeta * v_end - kappa * x_end
+    if need_x:
+        guess = t_end * v / (v - v_end)
+        if at_step_end:
+            guess = t_end * _hermite_root(abs(v), -abs(v_end), math.copysign(t_end * a0, v),
+                                          math.copysign(t_end * a1, v))
+        xt = _extremum(False, 0.0, t_end, v, v_end, guess, h, contact, zeta, damped, dx, dv, c,
+                       har, hai, her, hei, omega, nu, fa, te_force, ca, sa, ce, se)
+        max_x = max(max_x, xt)
+        min_x = min(min_x, xt)
+        evaluations += 1
+    if need_w and not at_step_end:
+        _, v1, a1, _, _ = _closed_form(t_end, contact, zeta, damped, dx, dv, c, har, hai, her,
+                                       hei, omega, nu, fa, te_force, ca, sa, ce, se)
+        w1 = two_zeta * a1 + v1
+        need_w = w1 * region < 0.0
+        evaluations += 1
+    if need_w:
+        guess = t_end * w0 / (w0 - w1)
+        if at_step_end:
+            j0 = fa * omega * ca + te_force * nu * ce - two_zeta * a0 - kappa * v
+            j1 = fa * omega * ca1 + te_force * nu * ce1 - two_zeta * a1 - kappa * v_end
+            guess = t_end * _hermite_root(abs(w0), -abs(w1),
+                                          math.copysign(t_end * (two_zeta * j0 + a0), w0),
+                                          math.copysign(t_end * (two_zeta * j1 + a1), w0))
+        wt = _extremum(True, 0.0, t_end, w0, w1, guess, h, contact, zeta, damped, dx, dv, c, har,
+                       hai, her, hei, omega, nu, fa, te_force, ca, sa, ce, se)
+        peak = max(peak, abs(wt - region))
+        evaluations += 1
+    return max_x, min_x, peak, evaluations
 
 
 @njit(cache=True)
@@ -568,7 +621,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         top_w = -1.0 - low_x + two_zeta * fast
                     need_x = (top_x > max_x and v > 0.0 > v_end) or (low_x < min_x and v < 0.0 < v_end)
                     need_w = False
-                    w1_known = False
+                    w0 = w1 = 0.0
                     if top_w > peak:
                         # an interior extremum of W needs W' = 2 zeta x'' + x' to change sign
                         jerk_free = const[ri] - two_zeta * v - x
@@ -578,33 +631,16 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                              + te_force * se1) + v_end
                             # a maximum of W on the drive flank, a minimum on the back flank
                             need_w = w0 * region > 0.0 > w1 * region
-                            w1_known = True
                         else:
                             need_w = w0 * region > 0.0
                     if need_x or need_w:
-                        dx = x - hx0
-                        dv = v - hv0
-                        if need_x:
-                            xt = _extremum(False, 0.0, t_end, v, v_end, h, contact, zeta, damped, dx,
-                                           dv, const[ri], har[ri], hai[ri], her[ri], hei[ri], omega,
-                                           nu, fa, te_force, pca, psa, pce, pse)
-                            max_x = max(max_x, xt)
-                            min_x = min(min_x, xt)
-                            evaluations += 1
-                        if need_w and not w1_known:
-                            _, v1, a1, _ = _closed_form(t_end, contact, zeta, damped, dx, dv,
-                                                        const[ri], har[ri], hai[ri], her[ri],
-                                                        hei[ri], omega, nu, fa, te_force, pca, psa,
-                                                        pce, pse)
-                            w1 = two_zeta * a1 + v1
-                            need_w = w1 * region < 0.0
-                            evaluations += 1
-                        if need_w:
-                            wt = _extremum(True, 0.0, t_end, w0, w1, h, contact, zeta, damped, dx, dv,
-                                           const[ri], har[ri], hai[ri], her[ri], hei[ri], omega, nu,
-                                           fa, te_force, pca, psa, pce, pse)
-                            peak = max(peak, abs(wt - region))
-                            evaluations += 1
+                        at_step_end = root < 0.0 and piece_end == h
+                        max_x, min_x, peak, n_evaluated = _segment_extremes(
+                            need_x, need_w, w0, w1, at_step_end, x, v, x_end,
+                            v_end, t_end, region, h, contact, zeta, damped, const[ri], x - hx0,
+                            v - hv0, har[ri], hai[ri], her[ri], hei[ri], omega, nu, fa, te_force,
+                            pca, psa, pce, pse, ca1, sa1, ce1, se1, max_x, min_x, peak)
+                        evaluations += n_evaluated
                 if root < 0.0:
                     if with_tangent:
                         tu, tv = p11 * tu + p12 * tv, p21 * tu + p22 * tv
