@@ -494,12 +494,21 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     xe = p11 * dx + p12 * dv + hx1 + const[ri] * full[ri, 4]
                     ve = p21 * dx + p22 * dv + hv1 + const[ri] * full[ri, 5]
                 elif length > 0.0:
-                    _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
-                            psa, pce, pse, pattern, inverse_factorial)
-                    built = True
-                    xe, ve = _horner(coef, dcoef, n_terms, length)
-                    if with_tangent:
-                        p11, p12, p21, p22, _, _ = _transition(contact, length, zeta, damped)
+                    # the closed form, as for a whole step (the series only if it is searched)
+                    p11, p12, p21, p22, kx, kv = _transition(contact, length, zeta, damped)
+                    if piece_end == h:
+                        eca, esa, ece, ese = ca1, sa1, ce1, se1
+                    else:
+                        co, so = math.cos(omega * length), math.sin(omega * length)
+                        eca, esa = pca * co - psa * so, psa * co + pca * so
+                        co, so = math.cos(nu * length), math.sin(nu * length)
+                        ece, ese = pce * co - pse * so, pse * co + pce * so
+                    dx = x - hx0
+                    dv = v - hv0
+                    xe = (p11 * dx + p12 * dv + har[ri] * esa + hai[ri] * eca + her[ri] * ese
+                          + hei[ri] * ece + const[ri] * kx)
+                    ve = (p21 * dx + p22 * dv + omega * (har[ri] * eca - hai[ri] * esa)
+                          + nu * (her[ri] * ece - hei[ri] * ese) + const[ri] * kv)
                     evaluations += 1
                 else:
                     xe, ve, p11, p12, p21, p22 = x, v, 1.0, 0.0, 0.0, 1.0
