@@ -22,16 +22,19 @@ The homogeneous part only decays, which bounds |x''| over a whole piece of a
 step by its start values plus the harmonics' sum of w^2 |H|; with that bound a
 sub-interval is certified free of crossings (its lower envelope stays off the
 boundary, or x is monotone there) or to hold exactly one, else it is halved.
-A certified crossing is located to round-off by Newton on the closed form,
-safeguarded by bisection, and the step resumes in the new region. The tangent
-vector is mapped by the same homogeneous transitions (the vector field is
-continuous at |x| = 1: no saltation).
+A certified crossing is located to round-off by Newton on the segment's Taylor
+series (built from the equation itself, with as many terms as the offset needs),
+from the root of the cubic Hermite through the interval's ends, safeguarded by
+bisection; the step resumes in the new region, its rest mapped by the closed
+form. The tangent vector is mapped by the same homogeneous transitions (the
+vector field is continuous at |x| = 1: no saltation).
 
 Per-chunk statistics: peak |W| and the extremes of x are exact: where the
 bound says a segment could beat the running extreme and x' (for x) or
 W' = 2 zeta x'' + x' (for W, in contact) changes sign in it, the interior
-extremum is located on the segment's Taylor series. The sum of W^2 (RMS) is
-taken at step ends.
+extremum is located by Halley's iteration on the closed form (its derivatives
+from the equation), the value taken from the cubic at the last point. The sum
+of W^2 (RMS) is taken at step ends.
 
 Conventions as kernel.advance: flat arrays, status codes, no exceptions; the
 state slots S_U, S_V hold x and x' here (not u = x + eps).
