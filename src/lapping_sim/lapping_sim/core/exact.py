@@ -22,16 +22,19 @@ The homogeneous part only decays, which bounds |x''| over a whole piece of a
 step by its start values plus the harmonics' sum of w^2 |H|; with that bound a
 sub-interval is certified free of crossings (its lower envelope stays off the
 boundary, or x is monotone there) or to hold exactly one, else it is halved.
-A certified crossing is located to round-off by Newton on the closed form,
-safeguarded by bisection, and the step resumes in the new region. The tangent
-vector is mapped by the same homogeneous transitions (the vector field is
-continuous at |x| = 1: no saltation).
+A certified crossing is located to round-off by Newton on the segment's Taylor
+series (built from the equation itself, with as many terms as the offset needs),
+from the root of the cubic Hermite through the interval's ends, safeguarded by
+bisection; the step resumes in the new region, its rest mapped by the closed
+form. The tangent vector is mapped by the same homogeneous transitions (the
+vector field is continuous at |x| = 1: no saltation).
 
 Per-chunk statistics: peak |W| and the extremes of x are exact: where the
 bound says a segment could beat the running extreme and x' (for x) or
 W' = 2 zeta x'' + x' (for W, in contact) changes sign in it, the interior
-extremum is located on the segment's Taylor series. The sum of W^2 (RMS) is
-taken at step ends.
+extremum is located by Halley's iteration on the closed form (its derivatives
+from the equation), the value taken from the cubic at the last point. The sum
+of W^2 (RMS) is taken at step ends.
 
 Conventions as kernel.advance: flat arrays, status codes, no exceptions; the
 state slots S_U, S_V hold x and x' here (not u = x + eps).
@@ -57,6 +60,7 @@ MAX_DEPTH = 48                # halvings of a step before an undecided interval 
 MAX_SPLITS = 400              # halvings per segment (a budget: undecided beyond it is accepted)
 MAX_TERMS = 64                # Taylor terms at most (a step holds at most half a period)
 STACK = MAX_DEPTH + 2
+TERM_BINS = 32                # offsets within a step at which the number of terms is tabled
 
 # Counters of the work done (int_stats slots after the kernel's own).
 I_EVALUATIONS = N_INT_STATS   # evaluations at a partial length (series, Newton, extremes)
@@ -100,27 +104,45 @@ def _transition(contact, length, zeta, damped):
 
 @njit(cache=True, inline='always')
 def _taylor(series_x, series_v, n_terms, x0, v0, const, kappa, two_zeta, ca, sa, ce, se,
-            power_a, power_e, inverse_factorial):
+            pattern, inverse_factorial):
     """Taylor coefficients of x (series_x) and x' (series_v) at a segment start, from the
     equation: x^(n+2) = F^(n) - 2 zeta x^(n+1) - kappa x^(n), the forcing's derivatives in
-    closed form (power_a[n] = Fa Omega^n, power_e[n] = eps nu^2 nu^n)."""
+    closed form: F^(n) = pattern[0, n] sin + pattern[1, n] cos of the ultrasonic phase, and
+    rows 2, 3 of the mesh phase (see _forcing_pattern); row 4 is scratch. The forcing comes
+    first, in a loop free of branches, so that the recurrence is one chain of FMAs."""
+    forcing = pattern[4]
+    for n in range(n_terms):
+        forcing[n] = pattern[0, n] * sa + pattern[1, n] * ca + pattern[2, n] * se + pattern[3, n] * ce
     series_x[0] = x0
-    d0, d1 = v0, const + power_a[0] * sa + power_e[0] * se - two_zeta * v0 - kappa * x0
+    d0, d1 = v0, const + forcing[0] - two_zeta * v0 - kappa * x0
     for n in range(1, n_terms):
         series_x[n] = d0 * inverse_factorial[n]
-        q = n & 3
-        if q == 0:
-            f = power_a[n] * sa + power_e[n] * se
-        elif q == 1:
-            f = power_a[n] * ca + power_e[n] * ce
-        elif q == 2:
-            f = -(power_a[n] * sa + power_e[n] * se)
-        else:
-            f = -(power_a[n] * ca + power_e[n] * ce)
-        d0, d1 = d1, f - two_zeta * d1 - kappa * d0
+        d0, d1 = d1, (forcing[n] - kappa * d0) - two_zeta * d1
     for n in range(n_terms - 1):
         series_v[n] = (n + 1) * series_x[n + 1]
     series_v[n_terms - 1] = 0.0
+
+
+@njit(cache=True)
+def _forcing_pattern(fa, omega, te_force, nu):
+    """Rows of F^(n) = d^n/dtau^n (fa sin(omega tau) + te_force sin(nu tau)) at tau = 0, per
+    sin and cos of each phase: (+sin, +cos, -sin, -cos) times fa omega^n in turn."""
+    pattern = np.zeros((5, MAX_TERMS))
+    power_a, power_e = fa, te_force
+    for n in range(MAX_TERMS):
+        q = n & 3
+        sign = 1.0 if q < 2 else -1.0
+        pattern[0 if q % 2 == 0 else 1, n] = sign * power_a
+        pattern[2 if q % 2 == 0 else 3, n] = sign * power_e
+        power_a *= omega
+        power_e *= nu
+    return pattern
+
+
+@njit(cache=True, inline='always')
+def _terms(terms_at, t, bins_per_length):
+    """Taylor terms enough for an offset t into a segment (at most a step)."""
+    return terms_at[min(TERM_BINS, int(t * bins_per_length) + 1)]
 
 
 @njit(cache=True, inline='always')
@@ -135,27 +157,83 @@ def _horner(series_x, series_v, n_terms, t):
 
 
 @njit(cache=True, inline='always')
-def _sign_change(series, slopes, n_terms, t0, t1, g0, g1, h):
-    """Where the polynomial of series (slopes: its derivative's) changes sign between t0
-    and t1: Newton from the chord's root, safeguarded by bisection."""
+def _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega, nu, fa, te_force,
+                 ca, sa, ce, se):
+    """x and its first four derivatives at offset t into a segment, from the closed form
+    anchored at its start: dx, dv the state less the harmonics' particular solution there,
+    c the constant force, (ca, sa), (ce, se) the ultrasonic and mesh phases at the start.
+    One exp and three sin/cos pairs: cheaper than building the series for a few points."""
+    p11, p12, p21, p22, kx, kv = _transition(contact, t, zeta, damped)
+    co, so = math.cos(omega * t), math.sin(omega * t)
+    ca, sa = ca * co - sa * so, sa * co + ca * so
+    co, so = math.cos(nu * t), math.sin(nu * t)
+    ce, se = ce * co - se * so, se * co + ce * so
+    x = p11 * dx + p12 * dv + har * sa + hai * ca + her * se + hei * ce + c * kx
+    v = p21 * dx + p22 * dv + omega * (har * ca - hai * sa) + nu * (her * ce - hei * se) + c * kv
+    kappa = 1.0 if contact else 0.0
+    a = c + fa * sa + te_force * se - 2.0 * zeta * v - kappa * x
+    j = fa * omega * ca + te_force * nu * ce - 2.0 * zeta * a - kappa * v
+    q = -(fa * omega * omega * sa + te_force * nu * nu * se) - 2.0 * zeta * j - kappa * a
+    return x, v, a, j, q
+
+
+@njit(cache=True, inline='always')
+def _extremum(of_force, t0, t1, g0, g1, t, h, contact, zeta, damped, dx, dv, c, har, hai, her,
+              hei, omega, nu, fa, te_force, ca, sa, ce, se):
+    """The extremum between t0 and t1 of x (of_force False) or of W + region = 2 zeta x' + x
+    (in contact), whose slope goes from g0 to g1 of opposite signs: Halley's iteration on
+    the slope from t (cubic convergence: the slope's first two derivatives come with it),
+    safeguarded by bisection, on the closed form. Once a step is below 1e-4 h the value
+    follows from the cubic Taylor polynomial at the last point, to O(step^4): no further
+    evaluation."""
     lo, hi, g_lo = t0, t1, g0
-    t = t0 + (t1 - t0) * g0 / (g0 - g1)
+    y = 0.0
     for _ in range(60):
-        g, dg = _horner(series, slopes, n_terms, t)
-        if g == 0.0:
+        x, v, a, j, q = _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
+                                     nu, fa, te_force, ca, sa, ce, se)
+        if of_force:
+            y, g, dg, ddg = 2.0 * zeta * v + x, 2.0 * zeta * a + v, 2.0 * zeta * j + a, 2.0 * zeta * q + j
+        else:
+            y, g, dg, ddg = x, v, a, j
+        if g == 0.0 or abs(hi - lo) <= 4e-16 * h:
             break
         if (g > 0.0) == (g_lo > 0.0):
             lo, g_lo = t, g
         else:
             hi = t
-        tn = t - g / dg if dg != 0.0 else 0.5 * (lo + hi)
+        step = math.inf
+        if dg != 0.0:
+            step = -g / dg
+            bent = dg + 0.5 * ddg * step
+            if bent != 0.0 and abs(0.5 * ddg * step) < 0.5 * abs(dg):
+                step = -g / bent
+        tn = t + step
         if not (min(lo, hi) < tn < max(lo, hi)):
-            tn = 0.5 * (lo + hi)
-        if abs(tn - t) <= 2e-16 * h or abs(hi - lo) <= 4e-16 * h:
+            t = 0.5 * (lo + hi)
+        elif abs(step) <= 1e-4 * h:
+            return y + step * (g + step * (0.5 * dg + step * ddg / 6.0))
+        else:
             t = tn
+    return y
+
+
+@njit(cache=True, inline='always')
+def _hermite_root(ga, gb, sa, sb):
+    """Where, in (0, 1), the cubic Hermite of end values ga > 0 >= gb and end slopes sa, sb
+    (per unit interval) vanishes: Newton from the chord's root, kept inside the interval."""
+    s = ga / (ga - gb)
+    for _ in range(3):
+        s2 = s * s
+        p = ga * (2.0 * s2 * s - 3.0 * s2 + 1.0) + sa * (s2 * s - 2.0 * s2 + s) + gb * (
+            3.0 * s2 - 2.0 * s2 * s) + sb * (s2 * s - s2)
+        dp = 6.0 * (ga - gb) * (s2 - s) + sa * (3.0 * s2 - 4.0 * s + 1.0) + sb * (3.0 * s2 - 2.0 * s)
+        if dp == 0.0:
             break
-        t = tn
-    return t
+        sn = s - p / dp
+        if not (0.0 < sn < 1.0):
+            break
+        s = sn
+    return s
 
 
 @njit(cache=True, inline='always')
@@ -179,6 +257,53 @@ def _verdict(ga, gb, da, db, m, length, deep):
             ga + 0.5 * da * length, gb - 0.5 * db * length) > curve:
         return 0
     return 2
+
+
+@njit(cache=True)
+def _segment_extremes(need_x, need_w, w0, w1, at_step_end, x, v, x_end, v_end, t_end, region, h,
+                      contact, zeta, damped, c, dx, dv, har, hai, her, hei, omega, nu, fa,
+                      te_force, ca, sa, ce, se, ca1, sa1, ce1, se1, max_x, min_x, peak):
+    """The running extremes updated by the interior extremum of x (need_x) and of |W|
+    (need_w; w0, w1 the slopes of W at the segment's ends, w1 known only at_step_end) in
+    a segment of length t_end; also the closed-form evaluations done. Not inlined, and
+    scalars only: it runs once or twice per ultrasonic cycle, and kept apart it leaves
+    the step loop small."""
+    evaluations = 0
+    two_zeta = 2.0 * zeta
+    kappa = 1.0 if contact else 0.0
+    # first guesses: the Hermite cubic's root where the end slopes are known from the
+    # equation (at a step's end, whose phases are known), else the chord's
+    a0 = c + fa * sa + te_force * se - two_zeta * v - kappa * x
+    a1 = c + fa * sa1 + te_force * se1 - two_zeta * v_end - kappa * x_end
+    if need_x:
+        guess = t_end * v / (v - v_end)
+        if at_step_end:
+            guess = t_end * _hermite_root(abs(v), -abs(v_end), math.copysign(t_end * a0, v),
+                                          math.copysign(t_end * a1, v))
+        xt = _extremum(False, 0.0, t_end, v, v_end, guess, h, contact, zeta, damped, dx, dv, c,
+                       har, hai, her, hei, omega, nu, fa, te_force, ca, sa, ce, se)
+        max_x = max(max_x, xt)
+        min_x = min(min_x, xt)
+        evaluations += 1
+    if need_w and not at_step_end:
+        _, v1, a1, _, _ = _closed_form(t_end, contact, zeta, damped, dx, dv, c, har, hai, her,
+                                       hei, omega, nu, fa, te_force, ca, sa, ce, se)
+        w1 = two_zeta * a1 + v1
+        need_w = w1 * region < 0.0
+        evaluations += 1
+    if need_w:
+        guess = t_end * w0 / (w0 - w1)
+        if at_step_end:
+            j0 = fa * omega * ca + te_force * nu * ce - two_zeta * a0 - kappa * v
+            j1 = fa * omega * ca1 + te_force * nu * ce1 - two_zeta * a1 - kappa * v_end
+            guess = t_end * _hermite_root(abs(w0), -abs(w1),
+                                          math.copysign(t_end * (two_zeta * j0 + a0), w0),
+                                          math.copysign(t_end * (two_zeta * j1 + a1), w0))
+        wt = _extremum(True, 0.0, t_end, w0, w1, guess, h, contact, zeta, damped, dx, dv, c, har,
+                       hai, her, hei, omega, nu, fa, te_force, ca, sa, ce, se)
+        peak = max(peak, abs(wt - region))
+        evaluations += 1
+    return max_x, min_x, peak, evaluations
 
 
 @njit(cache=True)
@@ -263,21 +388,21 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     # remainder over a whole step is below 1e-18 (rho bounds the growth per derivative)
     coef = np.zeros(MAX_TERMS)
     dcoef = np.zeros(MAX_TERMS)
-    acoef = np.zeros(MAX_TERMS)      # x''
-    wcoef = np.zeros(MAX_TERMS)      # W' = 2 zeta x'' + x' in contact
-    w2coef = np.zeros(MAX_TERMS)     # W''
-    rho = (max(1.0, omega, nu) + two_zeta) * h
-    n_terms, term = 1, 1.0
-    while n_terms < MAX_TERMS and (term > 1e-18 or n_terms < 6):
-        term *= rho / n_terms
-        n_terms += 1
-    power_a = np.empty(MAX_TERMS)
-    power_e = np.empty(MAX_TERMS)
+    # (fewer terms where the series is evaluated nearer its start: terms_at[j] serves
+    # offsets up to j / TERM_BINS of a step)
+    terms_at = np.empty(TERM_BINS + 1, dtype=np.int64)
+    for j in range(TERM_BINS + 1):
+        rho = (max(1.0, omega, nu) + two_zeta) * h * max(j, 1) / TERM_BINS
+        n_terms, term = 1, 1.0
+        while n_terms < MAX_TERMS and (term > 1e-18 or n_terms < 6):
+            term *= rho / n_terms
+            n_terms += 1
+        terms_at[j] = n_terms
+    bins_per_length = TERM_BINS / h
+    pattern = _forcing_pattern(fa, omega, te_force, nu)
     inverse_factorial = np.empty(MAX_TERMS)
-    power_a[0], power_e[0], inverse_factorial[0] = fa, te_force, 1.0
+    inverse_factorial[0] = 1.0
     for n in range(1, MAX_TERMS):
-        power_a[n] = power_a[n - 1] * omega
-        power_e[n] = power_e[n - 1] * nu
         inverse_factorial[n] = inverse_factorial[n - 1] / n
 
     x = state[S_U]
@@ -361,6 +486,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                 hv0 = (omega * (har[ri] * pca - hai[ri] * psa)
                        + nu * (her[ri] * pce - hei[ri] * pse))
                 built = False
+                n_terms = _terms(terms_at, length, bins_per_length)
                 if whole:
                     dx = x - hx0
                     dv = v - hv0
@@ -371,12 +497,21 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     xe = p11 * dx + p12 * dv + hx1 + const[ri] * full[ri, 4]
                     ve = p21 * dx + p22 * dv + hv1 + const[ri] * full[ri, 5]
                 elif length > 0.0:
-                    _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
-                            psa, pce, pse, power_a, power_e, inverse_factorial)
-                    built = True
-                    xe, ve = _horner(coef, dcoef, n_terms, length)
-                    if with_tangent:
-                        p11, p12, p21, p22, _, _ = _transition(contact, length, zeta, damped)
+                    # the closed form, as for a whole step (the series only if it is searched)
+                    p11, p12, p21, p22, kx, kv = _transition(contact, length, zeta, damped)
+                    if piece_end == h:
+                        eca, esa, ece, ese = ca1, sa1, ce1, se1
+                    else:
+                        co, so = math.cos(omega * length), math.sin(omega * length)
+                        eca, esa = pca * co - psa * so, psa * co + pca * so
+                        co, so = math.cos(nu * length), math.sin(nu * length)
+                        ece, ese = pce * co - pse * so, pse * co + pce * so
+                    dx = x - hx0
+                    dv = v - hv0
+                    xe = (p11 * dx + p12 * dv + har[ri] * esa + hai[ri] * eca + her[ri] * ese
+                          + hei[ri] * ece + const[ri] * kx)
+                    ve = (p21 * dx + p22 * dv + omega * (har[ri] * eca - hai[ri] * esa)
+                          + nu * (her[ri] * ece - hei[ri] * ese) + const[ri] * kv)
                     evaluations += 1
                 else:
                     xe, ve, p11, p12, p21, p22 = x, v, 1.0, 0.0, 0.0, 1.0
@@ -436,13 +571,15 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             lo, hi = a, bb
                             ga = sign * (xa - boundary)
                             gb = sign * (xb - boundary)
-                            r = a + span * ga / (ga - gb)
+                            # first guess: the root of the cubic Hermite through the ends
+                            r = a + span * _hermite_root(ga, gb, sign * va * span, sign * vb * span)
+                            n_newton = _terms(terms_at, bb, bins_per_length)
                             if not built:
                                 _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
-                            psa, pce, pse, power_a, power_e, inverse_factorial)
+                            psa, pce, pse, pattern, inverse_factorial)
                                 built = True
                             for _it in range(60):
-                                xr, vr = _horner(coef, dcoef, n_terms, r)
+                                xr, vr = _horner(coef, dcoef, n_newton, r)
                                 evaluations += 1
                                 g = sign * (xr - boundary)
                                 if g == 0.0:
@@ -455,7 +592,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                 rn = r - g / rate if rate != 0.0 else 0.5 * (lo + hi)
                                 if not (lo < rn < hi):
                                     rn = 0.5 * (lo + hi)
-                                if abs(rn - r) <= 2e-16 * h or hi - lo <= 4e-16 * h:
+                                # quadratic convergence: a step below 1e-8 h leaves an
+                                # error of order its square (x'' / x') after it
+                                if abs(rn - r) <= 1e-8 * h or hi - lo <= 4e-16 * h:
                                     r = rn
                                     break
                                 r = rn
@@ -465,9 +604,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         splits += 1
                         if not built:
                             _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
-                            psa, pce, pse, power_a, power_e, inverse_factorial)
+                            psa, pce, pse, pattern, inverse_factorial)
                             built = True
-                        xm, vm = _horner(coef, dcoef, n_terms, mid)
+                        xm, vm = _horner(coef, dcoef, _terms(terms_at, mid, bins_per_length), mid)
                         evaluations += 1
                         top += 1
                         st_a[top], st_b[top], st_xa[top], st_va[top] = mid, bb, xm, vm
@@ -478,7 +617,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                 if root < 0.0:
                     t_end, x_end, v_end = length, xe, ve
                 else:
-                    _, vr = _horner(coef, dcoef, n_terms, root)
+                    _, vr = _horner(coef, dcoef, _terms(terms_at, root, bins_per_length), root)
                     t_end, x_end, v_end = root, boundary, vr
                 # Exact extremes of x and |W| inside the segment, where the bound |x''| <= m
                 # says they could beat the running ones: at the roots of x' and of W'.
@@ -494,6 +633,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         top_w = -1.0 - low_x + two_zeta * fast
                     need_x = (top_x > max_x and v > 0.0 > v_end) or (low_x < min_x and v < 0.0 < v_end)
                     need_w = False
+                    w0 = w1 = 0.0
                     if top_w > peak:
                         # an interior extremum of W needs W' = 2 zeta x'' + x' to change sign
                         jerk_free = const[ri] - two_zeta * v - x
@@ -506,33 +646,13 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         else:
                             need_w = w0 * region > 0.0
                     if need_x or need_w:
-                        if not built:
-                            _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0,
-                                    two_zeta, pca, psa, pce, pse, power_a, power_e,
-                                    inverse_factorial)
-                            built = True
-                        for n in range(n_terms - 1):
-                            acoef[n] = (n + 1) * dcoef[n + 1]
-                        acoef[n_terms - 1] = 0.0
-                        if need_x:
-                            t = _sign_change(dcoef, acoef, n_terms, 0.0, t_end, v, v_end, h)
-                            xt = _horner(coef, coef, n_terms, t)[0]
-                            max_x = max(max_x, xt)
-                            min_x = min(min_x, xt)
-                            evaluations += 1
-                        if need_w:
-                            for n in range(n_terms):
-                                wcoef[n] = two_zeta * acoef[n] + dcoef[n]
-                            for n in range(n_terms - 1):
-                                w2coef[n] = (n + 1) * wcoef[n + 1]
-                            w2coef[n_terms - 1] = 0.0
-                            w0 = wcoef[0]
-                            w1 = _horner(wcoef, wcoef, n_terms, t_end)[0]
-                            if w0 * region > 0.0 > w1 * region:
-                                t = _sign_change(wcoef, w2coef, n_terms, 0.0, t_end, w0, w1, h)
-                                xt, vt = _horner(coef, dcoef, n_terms, t)
-                                peak = max(peak, abs(two_zeta * vt + xt - region))
-                                evaluations += 1
+                        at_step_end = root < 0.0 and piece_end == h
+                        max_x, min_x, peak, n_evaluated = _segment_extremes(
+                            need_x, need_w, w0, w1, at_step_end, x, v, x_end,
+                            v_end, t_end, region, h, contact, zeta, damped, const[ri], x - hx0,
+                            v - hv0, har[ri], hai[ri], her[ri], hei[ri], omega, nu, fa, te_force,
+                            pca, psa, pce, pse, ca1, sa1, ce1, se1, max_x, min_x, peak)
+                        evaluations += n_evaluated
                 if root < 0.0:
                     if with_tangent:
                         tu, tv = p11 * tu + p12 * tv, p21 * tu + p22 * tv
