@@ -2,6 +2,8 @@
 so that they cannot drift: `python -m lapping_sim.ros.parameter_docs` prints them
 (tests/params checks that README.md holds exactly this text)."""
 
+from pathlib import Path
+
 from ..core.presets import DEFAULT_PRESET
 from .node_parameters import CONTROLLER, RECORDER, SCENARIO_PLAYER, analyser_specs
 from .parameters import markdown_table
@@ -16,9 +18,13 @@ def node_specs():
             'recorder': RECORDER, 'scenario_player': SCENARIO_PLAYER, 'controller': CONTROLLER}
 
 
+# Defaults that are files of the package (the scenario) show relative to it, not to this checkout.
+PACKAGE_DIR = str(Path(__file__).resolve().parents[1])
+
+
 def markdown() -> str:
     parts = [f'#### `{name}`\n\n{markdown_table(specs)}' for name, specs in node_specs().items()]
-    return '\n\n'.join(parts) + '\n\n' + FOOTNOTE
+    return ('\n\n'.join(parts) + '\n\n' + FOOTNOTE).replace(PACKAGE_DIR, 'lapping_sim')
 
 
 if __name__ == '__main__':
