@@ -53,7 +53,7 @@ from .kernel import (F_MAX_X, F_MIN_X, F_PEAK, F_SUM_SQUARES, I_BACK_IMPACTS, I_
                      STATUS_BAD_ARGUMENT, STATUS_NONFINITE, STATUS_OK, STROBE_ROWS, TE_PARABOLIC,
                      TE_SINE, TWO_PI, C_BACKLASH, C_EPS, C_FA, C_FM, C_FORCE_SCALE, C_MESH_CYCLES,
                      C_NU, C_OMEGA, C_STEP, C_ULTRASONIC_CYCLES, C_WN, C_ZETA, cycle_phase,
-                     cos_sin_at)
+                     cos_sin_at, record_sample, renormalised)
 
 MAX_CROSSINGS_PER_STEP = 16
 MAX_DEPTH = 48                # halvings of a step before an undecided interval is accepted
@@ -705,13 +705,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
         to_sample -= 1
         if to_sample == 0:
             to_sample = decimation
-            samples[0, n_samples] = k * h / w_n
-            samples[1, n_samples] = x
-            samples[2, n_samples] = v
-            samples[3, n_samples] = w
-            samples[4, n_samples] = x * b
-            samples[5, n_samples] = v * b * w_n
-            samples[6, n_samples] = w * force_scale
+            record_sample(samples, n_samples, k * h / w_n, x, v, w, b, w_n, force_scale)
             n_samples += 1
         to_strobe -= 1
         if to_strobe == 0:
@@ -721,10 +715,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             strobes[2, n_strobes] = v
             n_strobes += 1
             if with_tangent:
-                norm = math.sqrt(tu * tu + tv * tv)
-                log_growth += math.log(norm)
-                tu /= norm
-                tv /= norm
+                tu, tv, log_growth = renormalised(tu, tv, log_growth)
         if jump_at_end:
             v += junction_jump
 

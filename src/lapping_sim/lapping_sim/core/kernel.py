@@ -152,6 +152,25 @@ def region_of(x: float) -> int:
 
 
 @njit(cache=True, inline='always')
+def record_sample(samples, n, time, x, x_dot, w, b, w_n, force_scale):
+    """Column n of the sample buffer (SAMPLE_ROWS): t, x, x', W and their dimensional forms."""
+    samples[0, n] = time
+    samples[1, n] = x
+    samples[2, n] = x_dot
+    samples[3, n] = w
+    samples[4, n] = x * b
+    samples[5, n] = x_dot * b * w_n
+    samples[6, n] = w * force_scale
+
+
+@njit(cache=True, inline='always')
+def renormalised(tu, tv, log_growth):
+    """The tangent vector scaled to unit length, its log norm added to the growth."""
+    norm = math.sqrt(tu * tu + tv * tv)
+    return tu / norm, tv / norm, log_growth + math.log(norm)
+
+
+@njit(cache=True, inline='always')
 def _accel(u, v, region, fs, e, de, fa, fm, two_zeta):
     x = u - e
     if region == 0:
@@ -410,10 +429,7 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
                 strobes[2, n_strobes] = vi - di
                 n_strobes += 1
                 if with_tangent:
-                    norm = math.sqrt(tu * tu + tv * tv)
-                    log_growth += math.log(norm)
-                    tu /= norm
-                    tv /= norm
+                    tu, tv, log_growth = renormalised(tu, tv, log_growth)
             strobe_count = next_count
         u, v = un, vn
         k += 1
@@ -442,13 +458,7 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
         to_sample -= 1
         if to_sample == 0:
             to_sample = decimation
-            samples[0, n_samples] = k * h / w_n
-            samples[1, n_samples] = x
-            samples[2, n_samples] = x_dot
-            samples[3, n_samples] = w
-            samples[4, n_samples] = x * b
-            samples[5, n_samples] = x_dot * b * w_n
-            samples[6, n_samples] = w * force_scale
+            record_sample(samples, n_samples, k * h / w_n, x, x_dot, w, b, w_n, force_scale)
             n_samples += 1
         if steps_per_strobe > 0:
             to_strobe -= 1
@@ -459,10 +469,7 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
                 strobes[2, n_strobes] = x_dot
                 n_strobes += 1
                 if with_tangent:
-                    norm = math.sqrt(tu * tu + tv * tv)
-                    log_growth += math.log(norm)
-                    tu /= norm
-                    tv /= norm
+                    tu, tv, log_growth = renormalised(tu, tv, log_growth)
 
     state[S_U] = u
     state[S_V] = v
