@@ -147,7 +147,9 @@ def test_a_killed_simulator_is_noticed_and_a_restarted_one_recovers(rig):
                      and level == WARN and t >= killed)
     assert first_warn - killed < STALE_TIMEOUT + 2.0
     latched = rig.verdicts[-1]
-    assert latched.regime == RegimeClassification.REGIME_INSUFFICIENT_DATA, [(v.header.stamp.sec, v.header.stamp.nanosec, v.regime_name, v.evidence[:60]) for v in rig.verdicts]
+    seen = [(v.header.stamp.sec, v.header.stamp.nanosec, v.regime_name, v.evidence[:60])
+            for v in rig.verdicts]
+    assert latched.regime == RegimeClassification.REGIME_INSUFFICIENT_DATA, seen
     assert 'stale' in latched.evidence
     assert 'stale' in rig.status[f'recorder: {force}'][1]
 
