@@ -306,7 +306,7 @@ def _segment_extremes(need_x, need_w, w0, w1, at_step_end, x, v, x_end, v_end, t
     return max_x, min_x, peak, evaluations
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mesh,
                   n_steps, decimation, with_tangent, samples, strobes, float_stats, int_stats):
     """Integrate n_steps exactly from the carried state; outputs as kernel.advance.

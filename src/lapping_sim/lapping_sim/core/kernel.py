@@ -280,7 +280,7 @@ def _crossing_length(u, v, region, offset, remaining, boundary, g_start, g_end, 
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mesh,
             n_steps, decimation, with_tangent, samples, strobes, float_stats, int_stats):
     """Integrate n_steps from the carried state; write samples, strobes and statistics.
