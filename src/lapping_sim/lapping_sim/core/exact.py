@@ -13,17 +13,23 @@ x' jumps by -16 eps nu/(2 pi) (u' = x' + eps' is continuous): a forced split.
 A step maps the state by the region's homogeneous transition, plus the
 particular solutions of the harmonics (bounded trigonometric terms) and of the
 constant (anchored at the step start, through expm1 in the gap, whose roots are
-0 and -2 zeta). Transitions of the full step are precomputed; partial ones come
-from the same closed form. Harmonic phases come from the step index alone
-(kernel.RESYNC_STEPS), so chunking changes nothing, bit for bit.
+0 and -2 zeta). A whole step is one precomputed row per output on (x, x', the
+phases' cos and sin, 1). Partial lengths need no exp, sin or cos: transitions
+and rotations are tabled at nodes spaced over a step, and the rest (within half
+a spacing, where no motion turns by more than NODE_RHO) comes from short
+series. Harmonic phases come from the step index alone (kernel.RESYNC_STEPS), so
+chunking changes nothing, bit for bit.
+
+Most steps take a fast path: whole, both ends off the boundary by more than the
+dip the bound below allows, and x' and W' keeping their signs (no interior
+extremum to take). The choice depends on the state alone.
 
 Crossings: a step whose ends lie in one region may still leave it (grazing).
 The homogeneous part only decays, which bounds |x''| over a whole piece of a
 step by its start values plus the harmonics' sum of w^2 |H|; with that bound a
 sub-interval is certified free of crossings (its lower envelope stays off the
 boundary, or x is monotone there) or to hold exactly one, else it is halved.
-A certified crossing is located to round-off by Newton on the segment's Taylor
-series (built from the equation itself, with as many terms as the offset needs),
+A certified crossing is located to round-off by Newton on the closed form,
 from the root of the cubic Hermite through the interval's ends, safeguarded by
 bisection; the step resumes in the new region, its rest mapped by the closed
 form. The tangent vector is mapped by the same homogeneous transitions (the
@@ -58,9 +64,8 @@ from .kernel import (F_MAX_X, F_MIN_X, F_PEAK, F_SUM_SQUARES, I_BACK_IMPACTS, I_
 MAX_CROSSINGS_PER_STEP = 16
 MAX_DEPTH = 48                # halvings of a step before an undecided interval is accepted
 MAX_SPLITS = 400              # halvings per segment (a budget: undecided beyond it is accepted)
-MAX_TERMS = 64                # Taylor terms at most (a step holds at most half a period)
+NODE_RHO = 0.05               # the most any motion turns (rad) over half a node spacing
 STACK = MAX_DEPTH + 2
-TERM_BINS = 32                # offsets within a step at which the number of terms is tabled
 
 # Counters of the work done (int_stats slots after the kernel's own).
 I_EVALUATIONS = N_INT_STATS   # evaluations at a partial length (series, Newton, extremes)
@@ -103,73 +108,112 @@ def _transition(contact, length, zeta, damped):
 
 
 @njit(cache=True, inline='always')
-def _taylor(series_x, series_v, n_terms, x0, v0, const, kappa, two_zeta, ca, sa, ce, se,
-            pattern, inverse_factorial):
-    """Taylor coefficients of x (series_x) and x' (series_v) at a segment start, from the
-    equation: x^(n+2) = F^(n) - 2 zeta x^(n+1) - kappa x^(n), the forcing's derivatives in
-    closed form: F^(n) = pattern[0, n] sin + pattern[1, n] cos of the ultrasonic phase, and
-    rows 2, 3 of the mesh phase (see _forcing_pattern); row 4 is scratch. The forcing comes
-    first, in a loop free of branches, so that the recurrence is one chain of FMAs."""
-    forcing = pattern[4]
-    for n in range(n_terms):
-        forcing[n] = pattern[0, n] * sa + pattern[1, n] * ca + pattern[2, n] * se + pattern[3, n] * ce
-    series_x[0] = x0
-    d0, d1 = v0, const + forcing[0] - two_zeta * v0 - kappa * x0
-    for n in range(1, n_terms):
-        series_x[n] = d0 * inverse_factorial[n]
-        d0, d1 = d1, (forcing[n] - kappa * d0) - two_zeta * d1
-    for n in range(n_terms - 1):
-        series_v[n] = (n + 1) * series_x[n + 1]
-    series_v[n_terms - 1] = 0.0
+def _small_turn(y):
+    """cos y and sin(y) / y for |y| <= NODE_RHO, to round-off (Taylor series to y^10)."""
+    y2 = y * y
+    c = 1.0 - y2 * (1.0 / 2.0) * (1.0 - y2 * (1.0 / 12.0) * (1.0 - y2 * (1.0 / 30.0) * (
+        1.0 - y2 * (1.0 / 56.0) * (1.0 - y2 * (1.0 / 90.0)))))
+    s = 1.0 - y2 * (1.0 / 6.0) * (1.0 - y2 * (1.0 / 20.0) * (1.0 - y2 * (1.0 / 42.0) * (
+        1.0 - y2 * (1.0 / 72.0) * (1.0 - y2 * (1.0 / 110.0)))))
+    return c, s
+
+
+@njit(cache=True, inline='always')
+def _decay_series(q):
+    """(1 - e^-q) / q and (q - 1 + e^-q) / q^2 for |q| <= NODE_RHO, by their series."""
+    s1 = 1.0
+    s2 = 1.0
+    for n in range(11, 0, -1):
+        s1 = 1.0 - q * s1 * (1.0 / (n + 1))
+        s2 = 1.0 - q * s2 * (1.0 / (n + 2))
+    return s1, 0.5 * s2
+
+
+@njit(cache=True, inline='always')
+def _transition_at(contact, t, zeta, damped, nodes, nodes_per_length):
+    """_transition over t (at most a step) without exp, sin or cos: the nearest node's
+    tabled transition composed with the rest's, from short series (P(t) = P(r) P_j,
+    K(t) = P(r) K_j + K(r))."""
+    j = min(nodes.shape[0] - 1, int(t * nodes_per_length + 0.5))
+    r = t - nodes[j, 0]
+    if contact:
+        s1, _ = _decay_series(zeta * r)
+        e = 1.0 - zeta * r * s1
+        cs, sinc = _small_turn(damped * r)
+        sn = r * sinc
+        q11, q12, q21, q22 = e * (cs + zeta * sn), e * sn, -e * sn, e * (cs - zeta * sn)
+        kx, kv = 1.0 - q11, -q21
+        o = 7
+    else:
+        s1, s2 = _decay_series(2.0 * zeta * r)
+        phi1 = r * s1
+        q11, q12, q21, q22 = 1.0, phi1, 0.0, 1.0 - 2.0 * zeta * phi1
+        kx, kv = r * r * s2, phi1
+        o = 1
+    p11, p12, p21, p22 = nodes[j, o], nodes[j, o + 1], nodes[j, o + 2], nodes[j, o + 3]
+    return (q11 * p11 + q12 * p21, q11 * p12 + q12 * p22, q21 * p11 + q22 * p21,
+            q21 * p12 + q22 * p22, q11 * nodes[j, o + 4] + q12 * nodes[j, o + 5] + kx,
+            q21 * nodes[j, o + 4] + q22 * nodes[j, o + 5] + kv)
+
+
+@njit(cache=True, inline='always')
+def _phases_on(t, ca, sa, ce, se, omega, nu, nodes, nodes_per_length):
+    """Both phases moved on by t (at most a step): the nearest node's tabled rotation,
+    then a small turn for the rest; no sin or cos called."""
+    j = min(nodes.shape[0] - 1, int(t * nodes_per_length + 0.5))
+    r = t - nodes[j, 0]
+    rc, rs = nodes[j, 13], nodes[j, 14]
+    ca, sa = ca * rc - sa * rs, sa * rc + ca * rs
+    rc, rs = _small_turn(omega * r)
+    rs *= omega * r
+    ca, sa = ca * rc - sa * rs, sa * rc + ca * rs
+    rc, rs = nodes[j, 15], nodes[j, 16]
+    ce, se = ce * rc - se * rs, se * rc + ce * rs
+    rc, rs = _small_turn(nu * r)
+    rs *= nu * r
+    ce, se = ce * rc - se * rs, se * rc + ce * rs
+    return ca, sa, ce, se
 
 
 @njit(cache=True)
-def _forcing_pattern(fa, omega, te_force, nu):
-    """Rows of F^(n) = d^n/dtau^n (fa sin(omega tau) + te_force sin(nu tau)) at tau = 0, per
-    sin and cos of each phase: (+sin, +cos, -sin, -cos) times fa omega^n in turn."""
-    pattern = np.zeros((5, MAX_TERMS))
-    power_a, power_e = fa, te_force
-    for n in range(MAX_TERMS):
-        q = n & 3
-        sign = 1.0 if q < 2 else -1.0
-        pattern[0 if q % 2 == 0 else 1, n] = sign * power_a
-        pattern[2 if q % 2 == 0 else 3, n] = sign * power_e
-        power_a *= omega
-        power_e *= nu
-    return pattern
+def _node_table(h, n_nodes, zeta, damped, omega, nu):
+    """Per node j h / n_nodes of a step: its offset, the gap's and the contact's
+    transitions (columns 1-6, 7-12) and both rotations (13-16)."""
+    nodes = np.empty((n_nodes + 1, 17))
+    for j in range(n_nodes + 1):
+        t = h * j / n_nodes
+        nodes[j, 0] = t
+        for contact in (False, True):
+            tr = _transition(contact, t, zeta, damped)
+            for i in range(6):
+                nodes[j, (7 if contact else 1) + i] = tr[i]
+        nodes[j, 13], nodes[j, 14] = math.cos(omega * t), math.sin(omega * t)
+        nodes[j, 15], nodes[j, 16] = math.cos(nu * t), math.sin(nu * t)
+    return nodes
 
 
 @njit(cache=True, inline='always')
-def _terms(terms_at, t, bins_per_length):
-    """Taylor terms enough for an offset t into a segment (at most a step)."""
-    return terms_at[min(TERM_BINS, int(t * bins_per_length) + 1)]
-
-
-@njit(cache=True, inline='always')
-def _horner(series_x, series_v, n_terms, t):
-    """x and x' at t from their series: two independent chains in one loop."""
-    x = series_x[n_terms - 1]
-    v = series_v[n_terms - 1]
-    for i in range(n_terms - 2, -1, -1):
-        x = x * t + series_x[i]
-        v = v * t + series_v[i]
-    return x, v
+def _state_at(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega, nu, ca, sa, ce, se,
+              nodes, nodes_per_length):
+    """x and x' at offset t into a segment, from the closed form anchored at its start
+    (see _closed_form), with the phases there."""
+    p11, p12, p21, p22, kx, kv = _transition_at(contact, t, zeta, damped, nodes, nodes_per_length)
+    ca, sa, ce, se = _phases_on(t, ca, sa, ce, se, omega, nu, nodes, nodes_per_length)
+    x = p11 * dx + p12 * dv + har * sa + hai * ca + her * se + hei * ce + c * kx
+    v = p21 * dx + p22 * dv + omega * (har * ca - hai * sa) + nu * (her * ce - hei * se) + c * kv
+    return x, v, ca, sa, ce, se
 
 
 @njit(cache=True, inline='always')
 def _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega, nu, fa, te_force,
-                 ca, sa, ce, se):
+                 ca, sa, ce, se, nodes, nodes_per_length):
     """x and its first four derivatives at offset t into a segment, from the closed form
     anchored at its start: dx, dv the state less the harmonics' particular solution there,
     c the constant force, (ca, sa), (ce, se) the ultrasonic and mesh phases at the start.
-    One exp and three sin/cos pairs: cheaper than building the series for a few points."""
-    p11, p12, p21, p22, kx, kv = _transition(contact, t, zeta, damped)
-    co, so = math.cos(omega * t), math.sin(omega * t)
-    ca, sa = ca * co - sa * so, sa * co + ca * so
-    co, so = math.cos(nu * t), math.sin(nu * t)
-    ce, se = ce * co - se * so, se * co + ce * so
-    x = p11 * dx + p12 * dv + har * sa + hai * ca + her * se + hei * ce + c * kx
-    v = p21 * dx + p22 * dv + omega * (har * ca - hai * sa) + nu * (her * ce - hei * se) + c * kv
+    Tabled transitions and rotations at the nearest node and short series for the rest:
+    cheaper than building the series for a few points."""
+    x, v, ca, sa, ce, se = _state_at(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
+                                     nu, ca, sa, ce, se, nodes, nodes_per_length)
     kappa = 1.0 if contact else 0.0
     a = c + fa * sa + te_force * se - 2.0 * zeta * v - kappa * x
     j = fa * omega * ca + te_force * nu * ce - 2.0 * zeta * a - kappa * v
@@ -179,7 +223,7 @@ def _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
 
 @njit(cache=True, inline='always')
 def _extremum(of_force, t0, t1, g0, g1, t, h, contact, zeta, damped, dx, dv, c, har, hai, her,
-              hei, omega, nu, fa, te_force, ca, sa, ce, se):
+              hei, omega, nu, fa, te_force, ca, sa, ce, se, nodes, nodes_per_length):
     """The extremum between t0 and t1 of x (of_force False) or of W + region = 2 zeta x' + x
     (in contact), whose slope goes from g0 to g1 of opposite signs: Halley's iteration on
     the slope from t (cubic convergence: the slope's first two derivatives come with it),
@@ -190,7 +234,7 @@ def _extremum(of_force, t0, t1, g0, g1, t, h, contact, zeta, damped, dx, dv, c, 
     y = 0.0
     for _ in range(60):
         x, v, a, j, q = _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
-                                     nu, fa, te_force, ca, sa, ce, se)
+                                     nu, fa, te_force, ca, sa, ce, se, nodes, nodes_per_length)
         if of_force:
             y, g, dg, ddg = 2.0 * zeta * v + x, 2.0 * zeta * a + v, 2.0 * zeta * j + a, 2.0 * zeta * q + j
         else:
@@ -262,12 +306,12 @@ def _verdict(ga, gb, da, db, m, length, deep):
 @njit(cache=True)
 def _segment_extremes(need_x, need_w, w0, w1, at_step_end, x, v, x_end, v_end, t_end, region, h,
                       contact, zeta, damped, c, dx, dv, har, hai, her, hei, omega, nu, fa,
-                      te_force, ca, sa, ce, se, ca1, sa1, ce1, se1, max_x, min_x, peak):
+                      te_force, ca, sa, ce, se, ca1, sa1, ce1, se1, max_x, min_x, peak, nodes,
+                      nodes_per_length):
     """The running extremes updated by the interior extremum of x (need_x) and of |W|
     (need_w; w0, w1 the slopes of W at the segment's ends, w1 known only at_step_end) in
-    a segment of length t_end; also the closed-form evaluations done. Not inlined, and
-    scalars only: it runs once or twice per ultrasonic cycle, and kept apart it leaves
-    the step loop small."""
+    a segment of length t_end; also the closed-form evaluations done. Not inlined: it runs
+    once or twice per ultrasonic cycle, and kept apart it leaves the step loop small."""
     evaluations = 0
     two_zeta = 2.0 * zeta
     kappa = 1.0 if contact else 0.0
@@ -281,13 +325,15 @@ def _segment_extremes(need_x, need_w, w0, w1, at_step_end, x, v, x_end, v_end, t
             guess = t_end * _hermite_root(abs(v), -abs(v_end), math.copysign(t_end * a0, v),
                                           math.copysign(t_end * a1, v))
         xt = _extremum(False, 0.0, t_end, v, v_end, guess, h, contact, zeta, damped, dx, dv, c,
-                       har, hai, her, hei, omega, nu, fa, te_force, ca, sa, ce, se)
+                       har, hai, her, hei, omega, nu, fa, te_force, ca, sa, ce, se, nodes,
+                       nodes_per_length)
         max_x = max(max_x, xt)
         min_x = min(min_x, xt)
         evaluations += 1
     if need_w and not at_step_end:
         _, v1, a1, _, _ = _closed_form(t_end, contact, zeta, damped, dx, dv, c, har, hai, her,
-                                       hei, omega, nu, fa, te_force, ca, sa, ce, se)
+                                       hei, omega, nu, fa, te_force, ca, sa, ce, se, nodes,
+                                       nodes_per_length)
         w1 = two_zeta * a1 + v1
         need_w = w1 * region < 0.0
         evaluations += 1
@@ -300,10 +346,39 @@ def _segment_extremes(need_x, need_w, w0, w1, at_step_end, x, v, x_end, v_end, t
                                           math.copysign(t_end * (two_zeta * j0 + a0), w0),
                                           math.copysign(t_end * (two_zeta * j1 + a1), w0))
         wt = _extremum(True, 0.0, t_end, w0, w1, guess, h, contact, zeta, damped, dx, dv, c, har,
-                       hai, her, hei, omega, nu, fa, te_force, ca, sa, ce, se)
+                       hai, her, hei, omega, nu, fa, te_force, ca, sa, ce, se, nodes,
+                       nodes_per_length)
         peak = max(peak, abs(wt - region))
         evaluations += 1
     return max_x, min_x, peak, evaluations
+
+
+@njit(cache=True)
+def _whole_step_rows(full, har, hai, her, hei, const, omega, nu, rot_ca, rot_sa, rot_ce, rot_se):
+    """Per region, (x, x') at a step's end as rows on (x, x', cos, sin of the ultrasonic
+    phase, cos, sin of the mesh phase, 1) at its start: the transition applied to the state
+    less the harmonics' particular solution, plus that solution one step on. One dot
+    product per output instead of rebuilding the particular solution at both ends."""
+    rows = np.zeros((3, 2, 7))
+    for ri in range(3):
+        p = full[ri]
+        # particular (x, x') per (ca, sa, ce, se), at the start and one step on
+        start = np.array([[hai[ri], har[ri], hei[ri], her[ri]],
+                          [omega * har[ri], -omega * hai[ri], nu * her[ri], -nu * hei[ri]]])
+        end = np.array([[har[ri] * rot_sa + hai[ri] * rot_ca, har[ri] * rot_ca - hai[ri] * rot_sa,
+                         her[ri] * rot_se + hei[ri] * rot_ce, her[ri] * rot_ce - hei[ri] * rot_se],
+                        [omega * (har[ri] * rot_ca - hai[ri] * rot_sa),
+                         -omega * (har[ri] * rot_sa + hai[ri] * rot_ca),
+                         nu * (her[ri] * rot_ce - hei[ri] * rot_se),
+                         -nu * (her[ri] * rot_se + hei[ri] * rot_ce)]])
+        for out in range(2):
+            a, b = p[2 * out], p[2 * out + 1]
+            rows[ri, out, 0] = a
+            rows[ri, out, 1] = b
+            for j in range(4):
+                rows[ri, out, 2 + j] = end[out, j] - a * start[0, j] - b * start[1, j]
+            rows[ri, out, 6] = const[ri] * p[4 + out]
+    return rows
 
 
 @njit(cache=True, nogil=True)
@@ -375,6 +450,16 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             full[ri, j] = t[j]
     rot_ca, rot_sa = math.cos(omega * h), math.sin(omega * h)
     rot_ce, rot_se = math.cos(nu * h), math.sin(nu * h)
+    # transitions and rotations tabled at n_nodes + 1 nodes over a step: an offset lies
+    # within half a spacing of one, over which the fastest motion turns by NODE_RHO at most
+    n_nodes = max(1, int(math.ceil((max(1.0, omega, nu) + two_zeta) * h / (2.0 * NODE_RHO))))
+    nodes = _node_table(h, n_nodes, zeta, damped, omega, nu)
+    nodes_per_length = n_nodes / h
+    rows = _whole_step_rows(full, har, hai, her, hei, const, omega, nu, rot_ca, rot_sa, rot_ce,
+                            rot_se)
+    curve_per_bound = 0.125 * h * h       # the dip m h^2 / 8 a bound |x''| <= m allows
+    inverse_curve = 1.0 / curve_per_bound
+    gain_squared = contact_gain * contact_gain
 
     # subdivision stack: interval offsets and end states
     st_a = np.empty(STACK)
@@ -384,26 +469,6 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     st_xb = np.empty(STACK)
     st_vb = np.empty(STACK)
     st_d = np.empty(STACK, dtype=np.int64)
-    # Taylor polynomial of x on a segment, for crossing search: terms until the
-    # remainder over a whole step is below 1e-18 (rho bounds the growth per derivative)
-    coef = np.zeros(MAX_TERMS)
-    dcoef = np.zeros(MAX_TERMS)
-    # (fewer terms where the series is evaluated nearer its start: terms_at[j] serves
-    # offsets up to j / TERM_BINS of a step)
-    terms_at = np.empty(TERM_BINS + 1, dtype=np.int64)
-    for j in range(TERM_BINS + 1):
-        rho = (max(1.0, omega, nu) + two_zeta) * h * max(j, 1) / TERM_BINS
-        n_terms, term = 1, 1.0
-        while n_terms < MAX_TERMS and (term > 1e-18 or n_terms < 6):
-            term *= rho / n_terms
-            n_terms += 1
-        terms_at[j] = n_terms
-    bins_per_length = TERM_BINS / h
-    pattern = _forcing_pattern(fa, omega, te_force, nu)
-    inverse_factorial = np.empty(MAX_TERMS)
-    inverse_factorial[0] = 1.0
-    for n in range(1, MAX_TERMS):
-        inverse_factorial[n] = inverse_factorial[n - 1] / n
 
     x = state[S_U]
     v = state[S_V]
@@ -462,233 +527,259 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     elif split <= 0.0:
                         split = 0.0
 
-        # pieces of the step: [0, split] and, after a junction inside, [split, h]
-        piece_start = 0.0
-        pca, psa, pce, pse = ca, sa, ce, se
-        crossings = 0
-        for piece in range(2):
-            piece_end = split if piece == 0 else h
-            if piece == 1:
-                if split >= h:
-                    break
-                v += junction_jump
-                co, so = math.cos(omega * split), math.sin(omega * split)
-                pca, psa = ca * co - sa * so, sa * co + ca * so
-                co, so = math.cos(nu * split), math.sin(nu * split)
-                pce, pse = ce * co - se * so, se * co + ce * so
-                piece_start = split
-            whole = piece_start == 0.0 and piece_end == h
-            while True:   # segments of the piece, one per region
-                ri = region + 1
-                contact = region != 0
-                length = piece_end - piece_start
-                hx0 = har[ri] * psa + hai[ri] * pca + her[ri] * pse + hei[ri] * pce
-                hv0 = (omega * (har[ri] * pca - hai[ri] * psa)
-                       + nu * (her[ri] * pce - hei[ri] * pse))
-                built = False
-                n_terms = _terms(terms_at, length, bins_per_length)
-                if whole:
-                    dx = x - hx0
-                    dv = v - hv0
-                    p11, p12, p21, p22 = full[ri, 0], full[ri, 1], full[ri, 2], full[ri, 3]
-                    hx1 = har[ri] * sa1 + hai[ri] * ca1 + her[ri] * se1 + hei[ri] * ce1
-                    hv1 = (omega * (har[ri] * ca1 - hai[ri] * sa1)
-                           + nu * (her[ri] * ce1 - hei[ri] * se1))
-                    xe = p11 * dx + p12 * dv + hx1 + const[ri] * full[ri, 4]
-                    ve = p21 * dx + p22 * dv + hv1 + const[ri] * full[ri, 5]
-                elif length > 0.0:
-                    # the closed form, as for a whole step (the series only if it is searched)
-                    p11, p12, p21, p22, kx, kv = _transition(contact, length, zeta, damped)
-                    if piece_end == h:
-                        eca, esa, ece, ese = ca1, sa1, ce1, se1
-                    else:
-                        co, so = math.cos(omega * length), math.sin(omega * length)
-                        eca, esa = pca * co - psa * so, psa * co + pca * so
-                        co, so = math.cos(nu * length), math.sin(nu * length)
-                        ece, ese = pce * co - pse * so, pse * co + pce * so
-                    dx = x - hx0
-                    dv = v - hv0
-                    xe = (p11 * dx + p12 * dv + har[ri] * esa + hai[ri] * eca + her[ri] * ese
-                          + hei[ri] * ece + const[ri] * kx)
-                    ve = (p21 * dx + p22 * dv + omega * (har[ri] * eca - hai[ri] * esa)
-                          + nu * (her[ri] * ece - hei[ri] * ese) + const[ri] * kv)
-                    evaluations += 1
-                else:
-                    xe, ve, p11, p12, p21, p22 = x, v, 1.0, 0.0, 0.0, 1.0
-                # bound on |x''| over the segment
-                if contact:
+        # The common step first: whole, certified to stay in its region (both ends off the
+        # boundary by more than the dip a bound on |x''| allows; squared, no sqrt), and with
+        # no extremum of x or W inside that could count (x' and W' keep their signs). The
+        # choice depends on the state alone, so chunking still changes nothing.
+        fast = False
+        if split >= h:
+            ri = region + 1
+            xe = ((rows[ri, 0, 2] * ca + rows[ri, 0, 3] * sa + rows[ri, 0, 4] * ce
+                   + rows[ri, 0, 5] * se + rows[ri, 0, 6])
+                  + (rows[ri, 0, 0] * x + rows[ri, 0, 1] * v))
+            ve = ((rows[ri, 1, 2] * ca + rows[ri, 1, 3] * sa + rows[ri, 1, 4] * ce
+                   + rows[ri, 1, 5] * se + rows[ri, 1, 6])
+                  + (rows[ri, 1, 0] * x + rows[ri, 1, 1] * v))
+            if (v > 0.0 and ve > 0.0) or (v < 0.0 and ve < 0.0):
+                hv0 = omega * (har[ri] * ca - hai[ri] * sa) + nu * (her[ri] * ce - hei[ri] * se)
+                if region != 0:
+                    hx0 = har[ri] * sa + hai[ri] * ca + her[ri] * se + hei[ri] * ce
                     dx = x - hx0 - const[ri]
                     dv = v - hv0
-                    m = contact_gain * math.sqrt(dx * dx + dv * dv)
+                    q = (min(region * x, region * xe) - 1.0) * inverse_curve - forced[ri]
+                    if q > 0.0 and q * q > gain_squared * (dx * dx + dv * dv):
+                        w0 = two_zeta * (const[ri] + fa * sa + te_force * se - two_zeta * v - x) + v
+                        w1 = two_zeta * (const[ri] + fa * sa1 + te_force * se1 - two_zeta * ve
+                                         - xe) + ve
+                        fast = not (w0 * region > 0.0 > w1 * region)
                 else:
-                    m = abs(const[ri] - two_zeta * (v - hv0))
-                m += forced[ri]
-                # certify [0, length] left to right; find the first crossing
-                root = -1.0
-                boundary = 0.0
-                # the common case first: the whole segment certified at once
-                if region == 1:
-                    quick = _verdict(x - 1.0, xe - 1.0, v, ve, m, length, False)
-                elif region == -1:
-                    quick = _verdict(-1.0 - x, -1.0 - xe, -v, -ve, m, length, False)
-                else:
-                    quick = max(_verdict(1.0 - x, 1.0 - xe, -v, -ve, m, length, False),
-                                _verdict(x + 1.0, xe + 1.0, v, ve, m, length, False))
-                if quick != 0 and crossings < MAX_CROSSINGS_PER_STEP and length > 0.0:
-                    splits = 0
-                    top = 0
-                    st_a[0], st_b[0], st_xa[0], st_va[0] = 0.0, length, x, v
-                    st_xb[0], st_vb[0], st_d[0] = xe, ve, 0
-                    while top >= 0:
-                        a, bb = st_a[top], st_b[top]
-                        xa, va, xb, vb, depth = st_xa[top], st_va[top], st_xb[top], st_vb[top], st_d[top]
-                        top -= 1
-                        span = bb - a
-                        deep = depth >= MAX_DEPTH or splits >= MAX_SPLITS
-                        if region == 1:
-                            verdict = _verdict(xa - 1.0, xb - 1.0, va, vb, m, span, deep)
-                            side = 1.0
-                        elif region == -1:
-                            verdict = _verdict(-1.0 - xa, -1.0 - xb, -va, -vb, m, span, deep)
-                            side = -1.0
+                    m = abs(const[ri] - two_zeta * (v - hv0)) + forced[ri]
+                    fast = 1.0 - max(abs(x), abs(xe)) > m * curve_per_bound
+        if fast:
+            if with_tangent:
+                tu, tv = (rows[ri, 0, 0] * tu + rows[ri, 0, 1] * tv,
+                          rows[ri, 1, 0] * tu + rows[ri, 1, 1] * tv)
+            x, v = xe, ve
+        else:
+            # pieces of the step: [0, split] and, after a junction inside, [split, h]
+            piece_start = 0.0
+            pca, psa, pce, pse = ca, sa, ce, se
+            crossings = 0
+            for piece in range(2):
+                piece_end = split if piece == 0 else h
+                if piece == 1:
+                    if split >= h:
+                        break
+                    v += junction_jump
+                    pca, psa, pce, pse = _phases_on(split, ca, sa, ce, se, omega, nu, nodes,
+                                                    nodes_per_length)
+                    piece_start = split
+                whole = piece_start == 0.0 and piece_end == h
+                while True:   # segments of the piece, one per region
+                    ri = region + 1
+                    contact = region != 0
+                    length = piece_end - piece_start
+                    hx0 = har[ri] * psa + hai[ri] * pca + her[ri] * pse + hei[ri] * pce
+                    hv0 = (omega * (har[ri] * pca - hai[ri] * psa)
+                           + nu * (her[ri] * pce - hei[ri] * pse))
+                    sdx = x - hx0        # the state less the harmonics' particular solution
+                    sdv = v - hv0
+                    if whole:   # as the fast path maps it
+                        p11, p12 = rows[ri, 0, 0], rows[ri, 0, 1]
+                        p21, p22 = rows[ri, 1, 0], rows[ri, 1, 1]
+                        xe = ((rows[ri, 0, 2] * ca + rows[ri, 0, 3] * sa + rows[ri, 0, 4] * ce
+                               + rows[ri, 0, 5] * se + rows[ri, 0, 6]) + (p11 * x + p12 * v))
+                        ve = ((rows[ri, 1, 2] * ca + rows[ri, 1, 3] * sa + rows[ri, 1, 4] * ce
+                               + rows[ri, 1, 5] * se + rows[ri, 1, 6]) + (p21 * x + p22 * v))
+                    elif length > 0.0:
+                        p11, p12, p21, p22, kx, kv = _transition_at(contact, length, zeta, damped,
+                                                                    nodes, nodes_per_length)
+                        if piece_end == h:
+                            eca, esa, ece, ese = ca1, sa1, ce1, se1
                         else:
-                            up = _verdict(1.0 - xa, 1.0 - xb, -va, -vb, m, span, deep)
-                            low = _verdict(xa + 1.0, xb + 1.0, va, vb, m, span, deep)
-                            if up == 0 and low == 0:
-                                verdict = 0
-                            elif up == 1 and low == 0:
-                                verdict, side = 1, 1.0
-                            elif low == 1 and up == 0:
-                                verdict, side = 1, -1.0
-                            else:
-                                verdict = 2
-                        if verdict == 0:
-                            continue
-                        if verdict == 1:
-                            # Newton on the closed form, safeguarded by bisection
-                            boundary = side
-                            sign = 1.0 if (region == 1 or (region == 0 and side < 0.0)) else -1.0
-                            lo, hi = a, bb
-                            ga = sign * (xa - boundary)
-                            gb = sign * (xb - boundary)
-                            # first guess: the root of the cubic Hermite through the ends
-                            r = a + span * _hermite_root(ga, gb, sign * va * span, sign * vb * span)
-                            n_newton = _terms(terms_at, bb, bins_per_length)
-                            if not built:
-                                _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
-                            psa, pce, pse, pattern, inverse_factorial)
-                                built = True
-                            for _it in range(60):
-                                xr, vr = _horner(coef, dcoef, n_newton, r)
-                                evaluations += 1
-                                g = sign * (xr - boundary)
-                                if g == 0.0:
-                                    break
-                                if g > 0.0:
-                                    lo = r
-                                else:
-                                    hi = r
-                                rate = sign * vr
-                                rn = r - g / rate if rate != 0.0 else 0.5 * (lo + hi)
-                                if not (lo < rn < hi):
-                                    rn = 0.5 * (lo + hi)
-                                # quadratic convergence: a step below 1e-8 h leaves an
-                                # error of order its square (x'' / x') after it
-                                if abs(rn - r) <= 1e-8 * h or hi - lo <= 4e-16 * h:
-                                    r = rn
-                                    break
-                                r = rn
-                            root = r
-                            break
-                        mid = 0.5 * (a + bb)
-                        splits += 1
-                        if not built:
-                            _taylor(coef, dcoef, n_terms, x, v, const[ri], 1.0 if contact else 0.0, two_zeta, pca,
-                            psa, pce, pse, pattern, inverse_factorial)
-                            built = True
-                        xm, vm = _horner(coef, dcoef, _terms(terms_at, mid, bins_per_length), mid)
+                            eca, esa, ece, ese = _phases_on(length, pca, psa, pce, pse, omega, nu,
+                                                            nodes, nodes_per_length)
+                        dx = x - hx0
+                        dv = v - hv0
+                        xe = (p11 * dx + p12 * dv + har[ri] * esa + hai[ri] * eca + her[ri] * ese
+                              + hei[ri] * ece + const[ri] * kx)
+                        ve = (p21 * dx + p22 * dv + omega * (har[ri] * eca - hai[ri] * esa)
+                              + nu * (her[ri] * ece - hei[ri] * ese) + const[ri] * kv)
                         evaluations += 1
-                        top += 1
-                        st_a[top], st_b[top], st_xa[top], st_va[top] = mid, bb, xm, vm
-                        st_xb[top], st_vb[top], st_d[top] = xb, vb, depth + 1
-                        top += 1
-                        st_a[top], st_b[top], st_xa[top], st_va[top] = a, mid, xa, va
-                        st_xb[top], st_vb[top], st_d[top] = xm, vm, depth + 1
-                if root < 0.0:
-                    t_end, x_end, v_end = length, xe, ve
-                else:
-                    _, vr = _horner(coef, dcoef, _terms(terms_at, root, bins_per_length), root)
-                    t_end, x_end, v_end = root, boundary, vr
-                # Exact extremes of x and |W| inside the segment, where the bound |x''| <= m
-                # says they could beat the running ones: at the roots of x' and of W'.
-                if t_end > 0.0:
-                    slack = 0.125 * m * t_end * t_end
-                    top_x = max(x, x_end) + slack
-                    low_x = min(x, x_end) - slack
-                    fast = max(abs(v), abs(v_end)) + 0.5 * m * t_end
-                    top_w = 0.0
-                    if region == 1:
-                        top_w = top_x - 1.0 + two_zeta * fast
-                    elif region == -1:
-                        top_w = -1.0 - low_x + two_zeta * fast
-                    need_x = (top_x > max_x and v > 0.0 > v_end) or (low_x < min_x and v < 0.0 < v_end)
-                    need_w = False
-                    w0 = w1 = 0.0
-                    if top_w > peak:
-                        # an interior extremum of W needs W' = 2 zeta x'' + x' to change sign
-                        jerk_free = const[ri] - two_zeta * v - x
-                        w0 = two_zeta * (jerk_free + fa * psa + te_force * pse) + v
-                        if root < 0.0 and piece_end == h:
-                            w1 = two_zeta * (const[ri] - two_zeta * v_end - x_end + fa * sa1
-                                             + te_force * se1) + v_end
-                            # a maximum of W on the drive flank, a minimum on the back flank
-                            need_w = w0 * region > 0.0 > w1 * region
-                        else:
-                            need_w = w0 * region > 0.0
-                    if need_x or need_w:
-                        at_step_end = root < 0.0 and piece_end == h
-                        max_x, min_x, peak, n_evaluated = _segment_extremes(
-                            need_x, need_w, w0, w1, at_step_end, x, v, x_end,
-                            v_end, t_end, region, h, contact, zeta, damped, const[ri], x - hx0,
-                            v - hv0, har[ri], hai[ri], her[ri], hei[ri], omega, nu, fa, te_force,
-                            pca, psa, pce, pse, ca1, sa1, ce1, se1, max_x, min_x, peak)
-                        evaluations += n_evaluated
-                if root < 0.0:
-                    if with_tangent:
-                        tu, tv = p11 * tu + p12 * tv, p21 * tu + p22 * tv
-                    x, v = xe, ve
-                    break
-                # the crossing: state on the boundary, phases moved on, new region
-                located += 1
-                crossings += 1
-                if with_tangent:
-                    p11, p12, p21, p22, _, _ = _transition(contact, root, zeta, damped)
-                    tu, tv = p11 * tu + p12 * tv, p21 * tu + p22 * tv
-                x, v = boundary, vr
-                co, so = math.cos(omega * root), math.sin(omega * root)
-                pca, psa = pca * co - psa * so, psa * co + pca * so
-                if sine:
-                    co, so = math.cos(nu * root), math.sin(nu * root)
-                    pce, pse = pce * co - pse * so, pse * co + pce * so
-                piece_start += root
-                whole = False
-                if region == 0:
-                    region = 1 if boundary > 0.0 else -1
-                    if region == 1:
-                        drive += 1
                     else:
-                        back += 1
-                else:
-                    region = 0
-        # round-off at a tangency may leave x just outside: the region follows x
-        if region == 0 and x > 1.0:
-            region = 1
-            drive += 1
-        elif region == 0 and x < -1.0:
-            region = -1
-            back += 1
-        elif region == 1 and x < 1.0 or region == -1 and x > -1.0:
-            region = 0
+                        xe, ve, p11, p12, p21, p22 = x, v, 1.0, 0.0, 0.0, 1.0
+                    # bound on |x''| over the segment
+                    if contact:
+                        dx = x - hx0 - const[ri]
+                        dv = v - hv0
+                        m = contact_gain * math.sqrt(dx * dx + dv * dv)
+                    else:
+                        m = abs(const[ri] - two_zeta * (v - hv0))
+                    m += forced[ri]
+                    # certify [0, length] left to right; find the first crossing
+                    root = -1.0
+                    boundary = 0.0
+                    # the common case first: the whole segment certified at once
+                    if region == 1:
+                        quick = _verdict(x - 1.0, xe - 1.0, v, ve, m, length, False)
+                    elif region == -1:
+                        quick = _verdict(-1.0 - x, -1.0 - xe, -v, -ve, m, length, False)
+                    else:
+                        quick = max(_verdict(1.0 - x, 1.0 - xe, -v, -ve, m, length, False),
+                                    _verdict(x + 1.0, xe + 1.0, v, ve, m, length, False))
+                    if quick != 0 and crossings < MAX_CROSSINGS_PER_STEP and length > 0.0:
+                        splits = 0
+                        top = 0
+                        st_a[0], st_b[0], st_xa[0], st_va[0] = 0.0, length, x, v
+                        st_xb[0], st_vb[0], st_d[0] = xe, ve, 0
+                        while top >= 0:
+                            a, bb = st_a[top], st_b[top]
+                            xa, va, xb, vb, depth = st_xa[top], st_va[top], st_xb[top], st_vb[top], st_d[top]
+                            top -= 1
+                            span = bb - a
+                            deep = depth >= MAX_DEPTH or splits >= MAX_SPLITS
+                            if region == 1:
+                                verdict = _verdict(xa - 1.0, xb - 1.0, va, vb, m, span, deep)
+                                side = 1.0
+                            elif region == -1:
+                                verdict = _verdict(-1.0 - xa, -1.0 - xb, -va, -vb, m, span, deep)
+                                side = -1.0
+                            else:
+                                up = _verdict(1.0 - xa, 1.0 - xb, -va, -vb, m, span, deep)
+                                low = _verdict(xa + 1.0, xb + 1.0, va, vb, m, span, deep)
+                                if up == 0 and low == 0:
+                                    verdict = 0
+                                elif up == 1 and low == 0:
+                                    verdict, side = 1, 1.0
+                                elif low == 1 and up == 0:
+                                    verdict, side = 1, -1.0
+                                else:
+                                    verdict = 2
+                            if verdict == 0:
+                                continue
+                            if verdict == 1:
+                                # Newton on the closed form, safeguarded by bisection
+                                boundary = side
+                                sign = 1.0 if (region == 1 or (region == 0 and side < 0.0)) else -1.0
+                                lo, hi = a, bb
+                                ga = sign * (xa - boundary)
+                                gb = sign * (xb - boundary)
+                                # first guess: the root of the cubic Hermite through the ends
+                                r = a + span * _hermite_root(ga, gb, sign * va * span, sign * vb * span)
+                                for _it in range(60):
+                                    xr, vr, _, _, _, _ = _state_at(
+                                        r, contact, zeta, damped, sdx, sdv, const[ri], har[ri], hai[ri],
+                                        her[ri], hei[ri], omega, nu, pca, psa, pce, pse, nodes,
+                                        nodes_per_length)
+                                    evaluations += 1
+                                    g = sign * (xr - boundary)
+                                    if g == 0.0:
+                                        break
+                                    if g > 0.0:
+                                        lo = r
+                                    else:
+                                        hi = r
+                                    rate = sign * vr
+                                    rn = r - g / rate if rate != 0.0 else 0.5 * (lo + hi)
+                                    if not (lo < rn < hi):
+                                        rn = 0.5 * (lo + hi)
+                                    # quadratic convergence: a step below 1e-8 h leaves an
+                                    # error of order its square (x'' / x') after it
+                                    if abs(rn - r) <= 1e-8 * h or hi - lo <= 4e-16 * h:
+                                        r = rn
+                                        break
+                                    r = rn
+                                root = r
+                                break
+                            mid = 0.5 * (a + bb)
+                            splits += 1
+                            xm, vm, _, _, _, _ = _state_at(
+                                mid, contact, zeta, damped, sdx, sdv, const[ri], har[ri], hai[ri],
+                                her[ri], hei[ri], omega, nu, pca, psa, pce, pse, nodes,
+                                nodes_per_length)
+                            evaluations += 1
+                            top += 1
+                            st_a[top], st_b[top], st_xa[top], st_va[top] = mid, bb, xm, vm
+                            st_xb[top], st_vb[top], st_d[top] = xb, vb, depth + 1
+                            top += 1
+                            st_a[top], st_b[top], st_xa[top], st_va[top] = a, mid, xa, va
+                            st_xb[top], st_vb[top], st_d[top] = xm, vm, depth + 1
+                    if root < 0.0:
+                        t_end, x_end, v_end = length, xe, ve
+                    else:
+                        _, vr, rca, rsa, rce, rse = _state_at(
+                            root, contact, zeta, damped, sdx, sdv, const[ri], har[ri], hai[ri],
+                            her[ri], hei[ri], omega, nu, pca, psa, pce, pse, nodes,
+                            nodes_per_length)
+                        t_end, x_end, v_end = root, boundary, vr
+                    # Exact extremes of x and |W| inside the segment, where the bound |x''| <= m
+                    # says they could beat the running ones: at the roots of x' and of W'.
+                    if t_end > 0.0:
+                        slack = 0.125 * m * t_end * t_end
+                        top_x = max(x, x_end) + slack
+                        low_x = min(x, x_end) - slack
+                        fast = max(abs(v), abs(v_end)) + 0.5 * m * t_end
+                        top_w = 0.0
+                        if region == 1:
+                            top_w = top_x - 1.0 + two_zeta * fast
+                        elif region == -1:
+                            top_w = -1.0 - low_x + two_zeta * fast
+                        need_x = (top_x > max_x and v > 0.0 > v_end) or (low_x < min_x and v < 0.0 < v_end)
+                        need_w = False
+                        w0 = w1 = 0.0
+                        if top_w > peak:
+                            # an interior extremum of W needs W' = 2 zeta x'' + x' to change sign
+                            jerk_free = const[ri] - two_zeta * v - x
+                            w0 = two_zeta * (jerk_free + fa * psa + te_force * pse) + v
+                            if root < 0.0 and piece_end == h:
+                                w1 = two_zeta * (const[ri] - two_zeta * v_end - x_end + fa * sa1
+                                                 + te_force * se1) + v_end
+                                # a maximum of W on the drive flank, a minimum on the back flank
+                                need_w = w0 * region > 0.0 > w1 * region
+                            else:
+                                need_w = w0 * region > 0.0
+                        if need_x or need_w:
+                            at_step_end = root < 0.0 and piece_end == h
+                            max_x, min_x, peak, n_evaluated = _segment_extremes(
+                                need_x, need_w, w0, w1, at_step_end, x, v, x_end,
+                                v_end, t_end, region, h, contact, zeta, damped, const[ri], x - hx0,
+                                v - hv0, har[ri], hai[ri], her[ri], hei[ri], omega, nu, fa, te_force,
+                                pca, psa, pce, pse, ca1, sa1, ce1, se1, max_x, min_x, peak, nodes,
+                                nodes_per_length)
+                            evaluations += n_evaluated
+                    if root < 0.0:
+                        if with_tangent:
+                            tu, tv = p11 * tu + p12 * tv, p21 * tu + p22 * tv
+                        x, v = xe, ve
+                        break
+                    # the crossing: state on the boundary, phases moved on, new region
+                    located += 1
+                    crossings += 1
+                    if with_tangent:
+                        p11, p12, p21, p22, _, _ = _transition_at(contact, root, zeta, damped,
+                                                                  nodes, nodes_per_length)
+                        tu, tv = p11 * tu + p12 * tv, p21 * tu + p22 * tv
+                    x, v = boundary, vr
+                    pca, psa, pce, pse = rca, rsa, rce, rse
+                    piece_start += root
+                    whole = False
+                    if region == 0:
+                        region = 1 if boundary > 0.0 else -1
+                        if region == 1:
+                            drive += 1
+                        else:
+                            back += 1
+                    else:
+                        region = 0
+            # round-off at a tangency may leave x just outside: the region follows x
+            if region == 0 and x > 1.0:
+                region = 1
+                drive += 1
+            elif region == 0 and x < -1.0:
+                region = -1
+                back += 1
+            elif region == 1 and x < 1.0 or region == -1 and x > -1.0:
+                region = 0
         if not (abs(x) < 1e150 and abs(v) < 1e150):
             status = STATUS_NONFINITE
             break

@@ -506,8 +506,9 @@ def strobe_capacity(n_steps, steps_per_strobe, strobe_cycles):
 
 
 def new_buffers(n_steps: int, decimation: int, steps_per_strobe: int,
-                strobe_cycles: float = 0.0) -> tuple[np.ndarray, ...]:
-    """Output buffers sized for one call of advance() (or of the exact kernel)."""
-    return (np.empty((SAMPLE_ROWS, n_steps // decimation + 1)),
+                strobe_cycles: float = 0.0, samples: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
+    """Output buffers sized for one call of advance() (or of the exact kernel); samples, if
+    given, is a buffer of at least that size to reuse."""
+    return (np.empty((SAMPLE_ROWS, n_steps // decimation + 1)) if samples is None else samples,
             np.empty((STROBE_ROWS, strobe_capacity(n_steps, steps_per_strobe, strobe_cycles))),
             np.zeros(N_FLOAT_STATS), np.zeros(N_INT_STATS, dtype=np.int64))

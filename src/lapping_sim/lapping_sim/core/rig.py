@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -10,6 +11,11 @@ import numpy as np
 from . import exact, kernel
 from .errors import IntegrationError, ParameterError
 from .params import DEFAULT_PUBLISH_SAMPLE_RATE, Derived, RigParameters, derive
+
+# Sample buffers up to this size are reused once no chunk holds a view of them: a fresh
+# buffer costs the kernel a page fault per 4 kB written (about 40 % of an exact step at 0 N m).
+POOLED_SAMPLE_BYTES = 64 * 2**20
+POOL_SIZE = 2
 
 TE_CODES = {'none': kernel.TE_NONE, 'sine': kernel.TE_SINE, 'parabolic': kernel.TE_PARABOLIC}
 
@@ -125,6 +131,7 @@ class LappingRig:
         self._coefficients[kernel.C_STROBE_CYCLES] = 1.0 / self.grid.steps_per_strobe
         self.sample_rate = sample_rate
         self._state = np.zeros(kernel.N_STATE)
+        self._sample_pool: list[np.ndarray] = []
         self._clock = np.zeros(kernel.N_CLOCK, dtype=np.int64)
         self.amplitude = params.ultrasonic_amplitude
         self.reset()
@@ -209,7 +216,8 @@ class LappingRig:
         self._coefficients[kernel.C_FA] = self.amplitude * self.derived.ultrasonic_force_per_torque
         g = self.grid
         samples, strobes, float_stats, int_stats = kernel.new_buffers(
-            n_steps, decimation, g.strobe_steps, 1.0 / g.steps_per_strobe)
+            n_steps, decimation, g.strobe_steps, 1.0 / g.steps_per_strobe,
+            samples=self._free_sample_buffer(n_steps // decimation + 1))
         first_step = self.steps
         growth_before = self._log_growth()
         if self._exact:
@@ -246,6 +254,21 @@ class LappingRig:
             back_side_impacts=int(int_stats[kernel.I_BACK_IMPACTS]),
             lyapunov_exponent=lyap, status=int(status),
             evaluations=int(int_stats[exact.I_EVALUATIONS]) if self._exact else 0)
+
+    def _free_sample_buffer(self, columns: int) -> np.ndarray | None:
+        """A pooled sample buffer of at least columns no chunk still holds, if the size
+        is poolable; the pool keeps at most POOL_SIZE buffers (the largest requested)."""
+        if columns * kernel.SAMPLE_ROWS * 8 > POOLED_SAMPLE_BYTES:
+            return None
+        for buffer in self._sample_pool:
+            # referenced by the pool, this loop and getrefcount's argument only: no view lives
+            if buffer.shape[1] >= columns and sys.getrefcount(buffer) <= 3:
+                return buffer
+        buffer = np.empty((kernel.SAMPLE_ROWS, columns))
+        if len(self._sample_pool) >= POOL_SIZE:
+            self._sample_pool.pop(0)
+        self._sample_pool.append(buffer)
+        return buffer
 
     def _log_growth(self) -> float:
         tangent = math.hypot(self._state[kernel.S_TANGENT_U], self._state[kernel.S_TANGENT_V])
