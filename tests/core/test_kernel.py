@@ -48,6 +48,19 @@ def test_chunking_never_changes_the_trajectory(regimes, amplitude, changes, inte
     assert len(pieces['strobe_x']) >= 3
 
 
+def test_a_pooled_sample_buffer_is_reused_only_once_no_chunk_holds_it(regimes):
+    rig = LappingRig(regimes)
+    rig.amplitude = 16.5
+    kept = rig.advance(3000)
+    copy = kept.x.copy()
+    for _ in range(4):  # chunks dropped at once may share one buffer; the kept one may not
+        rig.advance(3000)
+    assert np.array_equal(kept.x, copy)
+    # (the pool keeps its buffers alive, so equal ids are the same buffer)
+    buffers = {id(rig.advance(3000).x.base) for _ in range(3)}
+    assert len(buffers) == 1 and id(kept.x.base) not in buffers
+
+
 def test_a_chunks_cost_stays_flat_at_a_mesh_frequency_without_common_period(regimes):
     """At 656.3 Hz (no common period with 21 kHz) a 10 ms chunk after 60 s of simulated time
     does the same work as the first: the phases come from the step index, not a replay."""
