@@ -281,6 +281,32 @@ def _hermite_root(ga, gb, sa, sb):
 
 
 @njit(cache=True, inline='always')
+def _hermite_extreme(y0, s0, y1, s1, length):
+    """The cubic Hermite of end values y0, y1 and end slopes s0, s1 (of opposite signs) at
+    its critical point inside the interval: with a bound M on the fourth derivative of y
+    there, the extremum of y lies within M length^4 / 384 of it (the interpolation's
+    remainder). NaN if the critical point cannot be found."""
+    d = y0 - y1
+    a = 6.0 * d + 3.0 * length * (s0 + s1)
+    b = -6.0 * d - length * (4.0 * s0 + 2.0 * s1)
+    c = length * s0
+    if a == 0.0:
+        u = -c / b
+    else:
+        root = math.sqrt(max(0.0, b * b - 4.0 * a * c))
+        q = -0.5 * (b + math.copysign(root, b))
+        u = q / a
+        if not (0.0 <= u <= 1.0):
+            u = c / q
+    if not (0.0 <= u <= 1.0):
+        return math.nan
+    u2 = u * u
+    u3 = u2 * u
+    return (y0 * (2.0 * u3 - 3.0 * u2 + 1.0) + length * s0 * (u3 - 2.0 * u2 + u)
+            + y1 * (3.0 * u2 - 2.0 * u3) + length * s1 * (u3 - u2))
+
+
+@njit(cache=True, inline='always')
 def _verdict(ga, gb, da, db, m, length, deep):
     """0: no crossing on the interval, 1: exactly one (g from > 0 to <= 0), 2: undecided.
 
@@ -430,6 +456,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     hei = np.zeros(3)
     const = np.zeros(3)
     forced = np.zeros(3)       # sum of w^2 |H|: bound on the particular part's |x''|
+    forced4 = np.zeros(3)      # and of w^4 |H|, w^5 |H|: on its 4th and 5th derivatives
+    forced5 = np.zeros(3)
     full = np.zeros((3, 6))
     for ri in range(3):
         kappa = 0.0 if ri == 1 else 1.0
@@ -445,6 +473,10 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
         const[ri] = fm + curvature + (ri - 1.0)
         forced[ri] = (omega * omega * math.hypot(har[ri], hai[ri])
                       + nu * nu * math.hypot(her[ri], hei[ri]))
+        forced4[ri] = (omega ** 4 * math.hypot(har[ri], hai[ri])
+                       + nu ** 4 * math.hypot(her[ri], hei[ri]))
+        forced5[ri] = (omega ** 5 * math.hypot(har[ri], hai[ri])
+                       + nu ** 5 * math.hypot(her[ri], hei[ri]))
         t = _transition(ri != 1, h, zeta, damped)
         for j in range(6):
             full[ri, j] = t[j]
@@ -609,13 +641,25 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     else:
                         xe, ve, p11, p12, p21, p22 = x, v, 1.0, 0.0, 0.0, 1.0
                     # bound on |x''| over the segment
+                    # and, for the extremes, on the 4th and 5th derivatives: in contact each
+                    # derivative pair of the homogeneous part is itself a solution, whose
+                    # norm only decays
                     if contact:
                         dx = x - hx0 - const[ri]
                         dv = v - hv0
                         m = contact_gain * math.sqrt(dx * dx + dv * dv)
+                        for _ in range(4):
+                            dx, dv = dv, -dx - two_zeta * dv
+                        m4 = math.sqrt(dx * dx + dv * dv)
+                        dx, dv = dv, -dx - two_zeta * dv
+                        m5 = math.sqrt(dx * dx + dv * dv)
                     else:
                         m = abs(const[ri] - two_zeta * (v - hv0))
+                        m4 = two_zeta * two_zeta * m
+                        m5 = two_zeta * m4
                     m += forced[ri]
+                    m4 += forced4[ri]
+                    m5 += forced5[ri]
                     # certify [0, length] left to right; find the first crossing
                     root = -1.0
                     boundary = 0.0
@@ -704,6 +748,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             top += 1
                             st_a[top], st_b[top], st_xa[top], st_va[top] = a, mid, xa, va
                             st_xb[top], st_vb[top], st_d[top] = xm, vm, depth + 1
+                    rsa = rse = 0.0
                     if root < 0.0:
                         t_end, x_end, v_end = length, xe, ve
                     else:
@@ -725,21 +770,38 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         elif region == -1:
                             top_w = -1.0 - low_x + two_zeta * fast
                         need_x = (top_x > max_x and v > 0.0 > v_end) or (low_x < min_x and v < 0.0 < v_end)
+                        # tighter: the cubic Hermite through the ends, within its remainder
+                        rest = m4 * t_end ** 4 / 384.0 + 1e-13
+                        if need_x:
+                            xh = _hermite_extreme(x, v, x_end, v_end, t_end)
+                            if v > 0.0:
+                                need_x = not (xh + rest <= max_x)    # NaN: search
+                            else:
+                                need_x = not (xh - rest >= min_x)
                         need_w = False
                         w0 = w1 = 0.0
+                        at_step_end = root < 0.0 and piece_end == h
                         if top_w > peak:
                             # an interior extremum of W needs W' = 2 zeta x'' + x' to change sign
                             jerk_free = const[ri] - two_zeta * v - x
                             w0 = two_zeta * (jerk_free + fa * psa + te_force * pse) + v
-                            if root < 0.0 and piece_end == h:
-                                w1 = two_zeta * (const[ri] - two_zeta * v_end - x_end + fa * sa1
-                                                 + te_force * se1) + v_end
+                            if at_step_end or root >= 0.0:   # the end's phases are known
+                                esa, ese = (sa1, se1) if at_step_end else (rsa, rse)
+                                w1 = two_zeta * (const[ri] - two_zeta * v_end - x_end + fa * esa
+                                                 + te_force * ese) + v_end
                                 # a maximum of W on the drive flank, a minimum on the back flank
                                 need_w = w0 * region > 0.0 > w1 * region
+                                if need_w:
+                                    # y = W + region = 2 zeta x' + x, its 4th derivative
+                                    # bounded by 2 zeta m5 + m4
+                                    yh = _hermite_extreme(two_zeta * v + x, w0,
+                                                          two_zeta * v_end + x_end, w1, t_end)
+                                    reach = (abs(yh - region)
+                                             + (two_zeta * m5 + m4) * t_end ** 4 / 384.0)
+                                    need_w = not (reach + 1e-13 <= peak)
                             else:
                                 need_w = w0 * region > 0.0
                         if need_x or need_w:
-                            at_step_end = root < 0.0 and piece_end == h
                             max_x, min_x, peak, n_evaluated = _segment_extremes(
                                 need_x, need_w, w0, w1, at_step_end, x, v, x_end,
                                 v_end, t_end, region, h, contact, zeta, damped, const[ri], x - hx0,
