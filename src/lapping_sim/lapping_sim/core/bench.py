@@ -22,15 +22,23 @@ def _timed_rig(params: RigParameters, amplitude: float) -> LappingRig:
     return rig
 
 
+# The simulator node at 10x real time advances 0.1 s per 10 ms chunk period.
+CHUNK_SECONDS = 0.1
+
+
 def sim_seconds_per_wall_second(params: RigParameters, amplitude: float, seconds: float,
-                                sample_rate: float = DEFAULT_PUBLISH_SAMPLE_RATE) -> float:
-    """Simulated seconds per wall second, keeping samples at sample_rate (as a node publishes)."""
+                                sample_rate: float = DEFAULT_PUBLISH_SAMPLE_RATE,
+                                chunk_seconds: float = CHUNK_SECONDS) -> float:
+    """Simulated seconds per wall second, keeping samples at sample_rate and advancing in
+    chunks of chunk_seconds, dropped as they come (as a node publishes them)."""
     rig = _timed_rig(params, amplitude)
     decimation = rig.decimation_for(sample_rate)
-    steps = rig.steps_for(seconds)
+    chunk = rig.steps_for(min(seconds, chunk_seconds))
+    chunks = max(1, round(seconds / chunk_seconds))
     start = time.perf_counter()
-    rig.advance(steps, decimation=decimation)
-    return steps * rig.grid.step_seconds / (time.perf_counter() - start)
+    for _ in range(chunks):
+        rig.advance(chunk, decimation=decimation)
+    return chunks * chunk * rig.grid.step_seconds / (time.perf_counter() - start)
 
 
 def kernel_ns_per_step(params: RigParameters, amplitude: float, steps: int) -> float:
@@ -65,7 +73,7 @@ def run(params: RigParameters, amplitude: float = 10.0, rounds: int = 3,
     """Alternate the methods round by round (the machine is noisy) and report medians.
 
     rk4 and exact: simulated s per wall s with samples kept at the default publishing
-    rate (100 kHz); the RK4 ns per step (no samples) against scipy RK45 as before.
+    rate (100 kHz), in 0.1 s chunks; the RK4 ns per step (no samples) against scipy RK45.
     """
     rk4_params, exact_params = params.replace(integrator='rk4'), params.replace(integrator='exact')
     rk4_steps = max(1, round(seconds / LappingRig(rk4_params).grid.step_seconds / 5))
