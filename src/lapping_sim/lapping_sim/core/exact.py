@@ -648,25 +648,13 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     else:
                         xe, ve, p11, p12, p21, p22 = x, v, 1.0, 0.0, 0.0, 1.0
                     # bound on |x''| over the segment
-                    # and, for the extremes, on the 4th and 5th derivatives: in contact each
-                    # derivative pair of the homogeneous part is itself a solution, whose
-                    # norm only decays
                     if contact:
                         dx = x - hx0 - const[ri]
                         dv = v - hv0
                         m = contact_gain * math.sqrt(dx * dx + dv * dv)
-                        for _ in range(4):
-                            dx, dv = dv, -dx - two_zeta * dv
-                        m4 = math.sqrt(dx * dx + dv * dv)
-                        dx, dv = dv, -dx - two_zeta * dv
-                        m5 = math.sqrt(dx * dx + dv * dv)
                     else:
                         m = abs(const[ri] - two_zeta * (v - hv0))
-                        m4 = two_zeta * two_zeta * m
-                        m5 = two_zeta * m4
                     m += forced[ri]
-                    m4 += forced4[ri]
-                    m5 += forced5[ri]
                     # certify [0, length] left to right; find the first crossing
                     root = -1.0
                     r_seen = 0.0     # where Newton last evaluated: x, x' and phases there
@@ -795,6 +783,24 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             top_w = -1.0 - low_x + two_zeta * fast
                         need_x = (top_x > max_x and v > 0.0 > v_end) or (low_x < min_x and v < 0.0 < v_end)
                         # tighter: the cubic Hermite through the ends, within its remainder
+                        # (bounds on the 4th and 5th derivatives: in contact each derivative
+                        # pair of the homogeneous part is itself a solution, whose norm only
+                        # decays)
+                        m4 = m5 = 0.0
+                        if need_x or top_w > peak:
+                            if contact:
+                                dx = x - hx0 - const[ri]
+                                dv = v - hv0
+                                for _ in range(4):
+                                    dx, dv = dv, -dx - two_zeta * dv
+                                m4 = math.sqrt(dx * dx + dv * dv)
+                                dx, dv = dv, -dx - two_zeta * dv
+                                m5 = math.sqrt(dx * dx + dv * dv)
+                            else:
+                                m4 = two_zeta * two_zeta * (m - forced[ri])
+                                m5 = two_zeta * m4
+                            m4 += forced4[ri]
+                            m5 += forced5[ri]
                         rest = m4 * t_end ** 4 / 384.0 + 1e-13
                         if need_x:
                             xh = _hermite_extreme(x, v, x_end, v_end, t_end)
