@@ -159,9 +159,25 @@ def test_a_chaotic_attractor_that_persists_on_the_way_down_is_reported():
     state['chaotic'] = False
     search = run(regime_of, SearchSettings(start_amplitude=11.3, coarse_step=1.0, tolerance=0.2,
                                            margin=0.05))
-    # 11.3 12.3(chaos) 11.8(chaos) 11.55(chaos) 11.425 -> still chaotic (>= 11.2)
-    assert search.result == 11.25 and not search.verified
-    assert search.settled_regime == CHAOS and 'when the rig came back' in search.reason
+    # 11.3 12.3(chaos) 11.8(chaos) 11.55(chaos) 11.425 -> result 11.25 - 0.05: still chaotic
+    # (>= 11.2), so the confirm walks down by the tolerance: 11.05 periodic
+    assert amplitudes(search)[-2:] == [11.25, 11.05]
+    assert search.result == 11.05 and search.verified
+    assert 'chaotic when the rig came back to 11.25 N m' in search.reason
+
+
+def test_a_chaotic_attractor_below_the_confirm_walk_is_reported():
+    """The confirm walks down at most a coarse step; chaos that persists further is reported."""
+    state = {'chaotic': False}
+
+    def regime_of(a):
+        state['chaotic'] = a >= 11.47 or (state['chaotic'] and a >= 9.0)
+        return CHAOS if state['chaotic'] else PERIODIC
+    search = run(regime_of, SearchSettings(start_amplitude=9.0, coarse_step=1.0, tolerance=0.3))
+    # 9 10 11 12(chaos) 11.5(chaos) 11.25(chaos) -> confirm 11: chaos, 10.7, 10.4, 10.1 chaos
+    assert amplitudes(search) == [9, 10, 11, 12, 11.5, 11.25, 11.0, 10.7, 10.4, 10.1]
+    assert search.result == 10.1 and not search.verified and search.settled_regime == CHAOS
+    assert search.reason.endswith('still chaotic at 10.1 N m')
 
 
 def test_scan_amplitudes_are_not_accumulated_rounding():

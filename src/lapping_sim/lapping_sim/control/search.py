@@ -17,7 +17,8 @@ of chaos. The search is a state machine fed one regime verdict at a time
            already is (the last probe was beyond the onset, or margin > 0), it is
            probed once more: near the onset a chaotic attractor may coexist with the
            periodic one (the sweep's two directions differ there), and coming back
-           down from chaos the rig may stay on it;
+           down from chaos the rig may stay on it: then the probe walks down by
+           tolerance, at most coarse_step below, until the motion is periodic again;
   done     settled_regime is the regime at the result as the rig ended up;
            verified is True if that is PERIODIC_IMPACTS. result is None if no
            amplitude gave periodic impacts.
@@ -237,7 +238,22 @@ class AmplitudeSearch:
             self.phase, self.current = 'confirm', self.result
 
     def _after_confirm(self, probe: Probe) -> None:
-        self.phase, self.current, self.settled_regime = 'done', None, probe.regime
-        if probe.regime != REGIME_PERIODIC_IMPACTS:
+        s = self.settings
+        if probe.regime == REGIME_PERIODIC_IMPACTS:
+            self.phase, self.current, self.settled_regime = 'done', None, probe.regime
+            self.result = probe.amplitude
+            return
+        confirms = [p for p in self.history if p.phase == 'confirm']
+        if len(confirms) == 1:
             self.reason += (f'; but {probe.regime_name} when the rig came back to '
                             f'{probe.amplitude:g} N m')
+        # still on a coexisting chaotic attractor: walk down by tolerance, at most a
+        # coarse step below the first confirm, until the rig is periodic again
+        following = _tidy(confirms[0].amplitude - len(confirms) * s.tolerance)
+        if following >= 0.0 and confirms[0].amplitude - following <= s.coarse_step * (1 + 1e-9):
+            self.current = following
+            return
+        self.phase, self.current, self.settled_regime = 'done', None, probe.regime
+        self.result = probe.amplitude
+        self.reason += f'; still {probe.regime_name} at {probe.amplitude:g} N m'
+
