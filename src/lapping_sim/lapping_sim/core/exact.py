@@ -65,8 +65,6 @@ MAX_CROSSINGS_PER_STEP = 16
 MAX_DEPTH = 48                # halvings of a step before an undecided interval is accepted
 MAX_SPLITS = 400              # halvings per segment (a budget: undecided beyond it is accepted)
 NODE_RHO = 0.05               # the most any motion turns (rad) over half a node spacing
-MAX_DECAY_TERMS = 16
-_RECIPROCALS = tuple(1.0 / max(n, 1) for n in range(MAX_DECAY_TERMS + 3))
 STACK = MAX_DEPTH + 2
 
 # Counters of the work done (int_stats slots after the kernel's own).
@@ -111,35 +109,43 @@ def _transition(contact, length, zeta, damped):
 
 @njit(cache=True, inline='always')
 def _small_turn(y):
-    """cos y and sin(y) / y for |y| <= NODE_RHO, to round-off (Taylor series to y^10)."""
-    y2 = y * y
-    c = 1.0 - y2 * (1.0 / 2.0) * (1.0 - y2 * (1.0 / 12.0) * (1.0 - y2 * (1.0 / 30.0) * (
-        1.0 - y2 * (1.0 / 56.0) * (1.0 - y2 * (1.0 / 90.0)))))
-    s = 1.0 - y2 * (1.0 / 6.0) * (1.0 - y2 * (1.0 / 20.0) * (1.0 - y2 * (1.0 / 42.0) * (
-        1.0 - y2 * (1.0 / 72.0) * (1.0 - y2 * (1.0 / 110.0)))))
+    """cos y and sin(y) / y for |y| <= NODE_RHO, to round-off: their Taylor series to
+    y^10, by Estrin's scheme in y^2 (three short chains instead of one long one)."""
+    z = y * y
+    z2 = z * z
+    z4 = z2 * z2
+    c = ((1.0 - z * (1.0 / 2.0)) + z2 * (1.0 / 24.0 - z * (1.0 / 720.0))
+         + z4 * (1.0 / 40320.0 - z * (1.0 / 3628800.0)))
+    s = ((1.0 - z * (1.0 / 6.0)) + z2 * (1.0 / 120.0 - z * (1.0 / 5040.0))
+         + z4 * (1.0 / 362880.0 - z * (1.0 / 39916800.0)))
     return c, s
 
 
 @njit(cache=True, inline='always')
-def _decay_series(q, terms):
-    """(1 - e^-q) / q and (q - 1 + e^-q) / q^2 by their series, to that many terms."""
-    s1 = 1.0
-    s2 = 1.0
-    for n in range(terms, 0, -1):
-        s1 = 1.0 - q * s1 * _RECIPROCALS[n + 1]
-        s2 = 1.0 - q * s2 * _RECIPROCALS[n + 2]
-    return s1, 0.5 * s2
+def _decay_series(q):
+    """(1 - e^-q) / q and (q - 1 + e^-q) / q^2 for |q| <= NODE_RHO, to round-off: the
+    series sum (-q)^n / (n + 1)! and sum (-q)^n / (n + 2)! to q^9, by Estrin's scheme."""
+    q2 = q * q
+    q4 = q2 * q2
+    q8 = q4 * q4
+    s1 = ((1.0 - q * (1.0 / 2.0)) + q2 * (1.0 / 6.0 - q * (1.0 / 24.0))
+          + q4 * ((1.0 / 120.0 - q * (1.0 / 720.0)) + q2 * (1.0 / 5040.0 - q * (1.0 / 40320.0)))
+          + q8 * (1.0 / 362880.0 - q * (1.0 / 3628800.0)))
+    s2 = ((1.0 / 2.0 - q * (1.0 / 6.0)) + q2 * (1.0 / 24.0 - q * (1.0 / 120.0))
+          + q4 * ((1.0 / 720.0 - q * (1.0 / 5040.0)) + q2 * (1.0 / 40320.0 - q * (1.0 / 362880.0)))
+          + q8 * (1.0 / 3628800.0 - q * (1.0 / 39916800.0)))
+    return s1, s2
 
 
 @njit(cache=True, inline='always')
-def _transition_at(contact, t, zeta, damped, nodes, nodes_per_length, decay_terms):
+def _transition_at(contact, t, zeta, damped, nodes, nodes_per_length):
     """_transition over t (at most a step) without exp, sin or cos: the nearest node's
     tabled transition composed with the rest's, from short series (P(t) = P(r) P_j,
     K(t) = P(r) K_j + K(r))."""
     j = min(nodes.shape[0] - 1, int(t * nodes_per_length + 0.5))
     r = t - nodes[j, 0]
     if contact:
-        s1, _ = _decay_series(zeta * r, decay_terms)
+        s1, _ = _decay_series(zeta * r)
         e = 1.0 - zeta * r * s1
         cs, sinc = _small_turn(damped * r)
         sn = r * sinc
@@ -147,7 +153,7 @@ def _transition_at(contact, t, zeta, damped, nodes, nodes_per_length, decay_term
         kx, kv = 1.0 - q11, -q21
         o = 7
     else:
-        s1, s2 = _decay_series(2.0 * zeta * r, decay_terms)
+        s1, s2 = _decay_series(2.0 * zeta * r)
         phi1 = r * s1
         q11, q12, q21, q22 = 1.0, phi1, 0.0, 1.0 - 2.0 * zeta * phi1
         kx, kv = r * r * s2, phi1
@@ -196,10 +202,10 @@ def _node_table(h, n_nodes, zeta, damped, omega, nu):
 
 @njit(cache=True, inline='always')
 def _state_at(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega, nu, ca, sa, ce, se,
-              nodes, nodes_per_length, decay_terms):
+              nodes, nodes_per_length):
     """x and x' at offset t into a segment, from the closed form anchored at its start
     (see _closed_form), with the phases there."""
-    p11, p12, p21, p22, kx, kv = _transition_at(contact, t, zeta, damped, nodes, nodes_per_length, decay_terms)
+    p11, p12, p21, p22, kx, kv = _transition_at(contact, t, zeta, damped, nodes, nodes_per_length)
     ca, sa, ce, se = _phases_on(t, ca, sa, ce, se, omega, nu, nodes, nodes_per_length)
     x = p11 * dx + p12 * dv + har * sa + hai * ca + her * se + hei * ce + c * kx
     v = p21 * dx + p22 * dv + omega * (har * ca - hai * sa) + nu * (her * ce - hei * se) + c * kv
@@ -208,14 +214,14 @@ def _state_at(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega, nu
 
 @njit(cache=True, inline='always')
 def _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega, nu, fa, te_force,
-                 ca, sa, ce, se, nodes, nodes_per_length, decay_terms):
+                 ca, sa, ce, se, nodes, nodes_per_length):
     """x and its first four derivatives at offset t into a segment, from the closed form
     anchored at its start: dx, dv the state less the harmonics' particular solution there,
     c the constant force, (ca, sa), (ce, se) the ultrasonic and mesh phases at the start.
     Tabled transitions and rotations at the nearest node and short series for the rest:
     cheaper than building the series for a few points."""
     x, v, ca, sa, ce, se = _state_at(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
-                                     nu, ca, sa, ce, se, nodes, nodes_per_length, decay_terms)
+                                     nu, ca, sa, ce, se, nodes, nodes_per_length)
     kappa = 1.0 if contact else 0.0
     a = c + fa * sa + te_force * se - 2.0 * zeta * v - kappa * x
     j = fa * omega * ca + te_force * nu * ce - 2.0 * zeta * a - kappa * v
@@ -225,7 +231,7 @@ def _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
 
 @njit(cache=True, inline='always')
 def _extremum(of_force, t0, t1, g0, g1, t, h, contact, zeta, damped, dx, dv, c, har, hai, her,
-              hei, omega, nu, fa, te_force, ca, sa, ce, se, nodes, nodes_per_length, decay_terms):
+              hei, omega, nu, fa, te_force, ca, sa, ce, se, nodes, nodes_per_length):
     """The extremum between t0 and t1 of x (of_force False) or of W + region = 2 zeta x' + x
     (in contact), whose slope goes from g0 to g1 of opposite signs: Halley's iteration on
     the slope from t (cubic convergence: the slope's first two derivatives come with it),
@@ -236,7 +242,7 @@ def _extremum(of_force, t0, t1, g0, g1, t, h, contact, zeta, damped, dx, dv, c, 
     y = 0.0
     for _ in range(60):
         x, v, a, j, q = _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
-                                     nu, fa, te_force, ca, sa, ce, se, nodes, nodes_per_length, decay_terms)
+                                     nu, fa, te_force, ca, sa, ce, se, nodes, nodes_per_length)
         if of_force:
             y, g, dg, ddg = 2.0 * zeta * v + x, 2.0 * zeta * a + v, 2.0 * zeta * j + a, 2.0 * zeta * q + j
         else:
@@ -335,7 +341,7 @@ def _verdict(ga, gb, da, db, m, length, deep):
 def _segment_extremes(need_x, need_w, w0, w1, at_step_end, x, v, x_end, v_end, t_end, region, h,
                       contact, zeta, damped, c, dx, dv, har, hai, her, hei, omega, nu, fa,
                       te_force, ca, sa, ce, se, ca1, sa1, ce1, se1, max_x, min_x, peak, nodes,
-                      nodes_per_length, decay_terms):
+                      nodes_per_length):
     """The running extremes updated by the interior extremum of x (need_x) and of |W|
     (need_w; w0, w1 the slopes of W at the segment's ends, w1 known only at_step_end) in
     a segment of length t_end; also the closed-form evaluations done. Not inlined: it runs
@@ -354,14 +360,14 @@ def _segment_extremes(need_x, need_w, w0, w1, at_step_end, x, v, x_end, v_end, t
                                           math.copysign(t_end * a1, v))
         xt = _extremum(False, 0.0, t_end, v, v_end, guess, h, contact, zeta, damped, dx, dv, c,
                        har, hai, her, hei, omega, nu, fa, te_force, ca, sa, ce, se, nodes,
-                       nodes_per_length, decay_terms)
+                       nodes_per_length)
         max_x = max(max_x, xt)
         min_x = min(min_x, xt)
         evaluations += 1
     if need_w and not at_step_end:
         _, v1, a1, _, _ = _closed_form(t_end, contact, zeta, damped, dx, dv, c, har, hai, her,
                                        hei, omega, nu, fa, te_force, ca, sa, ce, se, nodes,
-                                       nodes_per_length, decay_terms)
+                                       nodes_per_length)
         w1 = two_zeta * a1 + v1
         need_w = w1 * region < 0.0
         evaluations += 1
@@ -375,7 +381,7 @@ def _segment_extremes(need_x, need_w, w0, w1, at_step_end, x, v, x_end, v_end, t
                                           math.copysign(t_end * (two_zeta * j1 + a1), w0))
         wt = _extremum(True, 0.0, t_end, w0, w1, guess, h, contact, zeta, damped, dx, dv, c, har,
                        hai, her, hei, omega, nu, fa, te_force, ca, sa, ce, se, nodes,
-                       nodes_per_length, decay_terms)
+                       nodes_per_length)
         peak = max(peak, abs(wt - region))
         evaluations += 1
     return max_x, min_x, peak, evaluations
@@ -489,11 +495,6 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     n_nodes = max(1, int(math.ceil((max(1.0, omega, nu) + two_zeta) * h / (2.0 * NODE_RHO))))
     nodes = _node_table(h, n_nodes, zeta, damped, omega, nu)
     nodes_per_length = n_nodes / h
-    # terms of the decay series over half a spacing (the gap's rate 2 zeta), to 1e-17
-    decay_terms, term, q_most = 1, 1.0, two_zeta * h / (2.0 * n_nodes)
-    while decay_terms < MAX_DECAY_TERMS and term > 1e-17:
-        decay_terms += 1
-        term *= q_most / (decay_terms + 1)
     rows = _whole_step_rows(full, har, hai, her, hei, const, omega, nu, rot_ca, rot_sa, rot_ce,
                             rot_se)
     curve_per_bound = 0.125 * h * h       # the dip m h^2 / 8 a bound |x''| <= m allows
@@ -632,7 +633,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                + rows[ri, 1, 5] * se + rows[ri, 1, 6]) + (p21 * x + p22 * v))
                     elif length > 0.0:
                         p11, p12, p21, p22, kx, kv = _transition_at(contact, length, zeta, damped,
-                                                                    nodes, nodes_per_length, decay_terms)
+                                                                    nodes, nodes_per_length)
                         if piece_end == h:
                             eca, esa, ece, ese = ca1, sa1, ce1, se1
                         else:
@@ -712,7 +713,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                     xr, vr, qca, qsa, qce, qse = _state_at(
                                         r, contact, zeta, damped, sdx, sdv, const[ri], har[ri], hai[ri],
                                         her[ri], hei[ri], omega, nu, pca, psa, pce, pse, nodes,
-                                        nodes_per_length, decay_terms)
+                                        nodes_per_length)
                                     evaluations += 1
                                     g = sign * (xr - boundary)
                                     if g == 0.0:
@@ -738,7 +739,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             xm, vm, _, _, _, _ = _state_at(
                                 mid, contact, zeta, damped, sdx, sdv, const[ri], har[ri], hai[ri],
                                 her[ri], hei[ri], omega, nu, pca, psa, pce, pse, nodes,
-                                nodes_per_length, decay_terms)
+                                nodes_per_length)
                             evaluations += 1
                             top += 1
                             st_a[top], st_b[top], st_xa[top], st_va[top] = mid, bb, xm, vm
@@ -767,7 +768,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             _, vr, rca, rsa, rce, rse = _state_at(
                                 root, contact, zeta, damped, sdx, sdv, const[ri], har[ri],
                                 hai[ri], her[ri], hei[ri], omega, nu, pca, psa, pce, pse, nodes,
-                                nodes_per_length, decay_terms)
+                                nodes_per_length)
                         t_end, x_end, v_end = root, boundary, vr
                     # Exact extremes of x and |W| inside the segment, where the bound |x''| <= m
                     # says they could beat the running ones: at the roots of x' and of W'.
@@ -837,7 +838,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                 v_end, t_end, region, h, contact, zeta, damped, const[ri], x - hx0,
                                 v - hv0, har[ri], hai[ri], her[ri], hei[ri], omega, nu, fa, te_force,
                                 pca, psa, pce, pse, ca1, sa1, ce1, se1, max_x, min_x, peak, nodes,
-                                nodes_per_length, decay_terms)
+                                nodes_per_length)
                             evaluations += n_evaluated
                     if root < 0.0:
                         if with_tangent:
@@ -849,7 +850,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     crossings += 1
                     if with_tangent:
                         p11, p12, p21, p22, _, _ = _transition_at(contact, root, zeta, damped,
-                                                                  nodes, nodes_per_length, decay_terms)
+                                                                  nodes, nodes_per_length)
                         tu, tv = p11 * tu + p12 * tv, p21 * tu + p22 * tv
                     x, v = boundary, vr
                     pca, psa, pce, pse = rca, rsa, rce, rse
