@@ -176,14 +176,14 @@ def test_split_by_size_while_recording(tmp_path):
     assert sequences(read_rosbags(bag_dir)[0]['/lapping/force']) == force
 
 
-def run_recorder_expecting_error(tmp_path, output, *params, name='recorder'):
+def run_recorder_expecting_error(tmp_path, output, *params, name='recorder', code=1):
     recorder = start_recorder(tmp_path, output, *params, name=name)
     try:
         rc = recorder.wait(60)
     finally:
         recorder.close()
     err = recorder.stderr()
-    assert rc == 1, err
+    assert rc == code, err
     assert 'Traceback' not in err
     return err
 
@@ -196,10 +196,10 @@ def test_unwritable_or_existing_output_is_a_clear_error(tmp_path):
     err = run_recorder_expecting_error(tmp_path, str(tmp_path / 'taken'), name='taken')
     assert 'already exists' in err
     err = run_recorder_expecting_error(tmp_path, str(tmp_path / 'new'), 'compression:=bz2',
-                                       name='badparam')
+                                       name='badparam', code=2)    # as every node
     assert "parameter 'compression' = 'bz2': must be one of" in err
     err = run_recorder_expecting_error(tmp_path, str(tmp_path / 'new'), 'flush_period:=0',
-                                       name='badflush')
+                                       name='badflush', code=2)
     assert "parameter 'flush_period' = 0.0: must be > 0" in err and not os.path.exists(tmp_path / 'new')
 
 
@@ -273,3 +273,28 @@ def test_the_rig_type_is_recorded_whoever_publishes_first(tmp_path):
     topics = {t['topic_metadata']['name']: t['topic_metadata']['type']
               for t in load_yaml(bag_dir)['topics_with_message_count']}
     assert topics['/lapping/ultrasonic_amplitude'] == 'std_msgs/msg/Float64'
+
+
+def test_a_stop_signal_still_writes_what_the_subscriptions_hold(tmp_path):
+    """SIGINT with a backlog: the recorder is stopped (SIGSTOP) while 80 messages are
+    published to it, then continued and interrupted at once. What DDS had delivered to its
+    subscription queues is taken before the bag is finished."""
+    bag_dir = str(tmp_path / 'bag')
+    recorder = start_recorder(tmp_path, bag_dir)
+    publisher = start_publisher(tmp_path, '--rate', '500', '--count', '80', '--samples', '10',
+                                '--topics', 'force')
+    try:
+        assert publisher.wait_for_output('publisher: publishing', 120, stream='stdout')
+        recorder.send(signal.SIGSTOP)
+        time.sleep(0.5)                      # all 80 published (and held for the recorder)
+        recorder.send(signal.SIGCONT)
+        recorder.send(signal.SIGINT)
+        rc = recorder.wait(30)
+        assert publisher.wait(30) == 0, publisher.stderr()
+    finally:
+        recorder.send(signal.SIGCONT)
+        publisher.close()
+        recorder.close()
+    assert rc == 0, recorder.stderr()
+    assert sequences(read_rosbags(bag_dir)[0]['/lapping/force']) == list(range(1, 81))
+    assert 'recorder: /lapping/force: received 80, missed 0' in recorder.stdout()

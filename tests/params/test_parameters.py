@@ -123,7 +123,7 @@ def test_a_bad_start_up_parameter_stops_the_node_naming_it(tmp_path, executable,
                             capture_output=True, text=True, timeout=120,
                             env=dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN_ID)), cwd=tmp_path)
     output = result.stdout + result.stderr
-    assert result.returncode in (1, 2), output   # the recorder's own main exits 1
+    assert result.returncode == 2, output
     for word in words:
         assert word in output, output
     assert 'Traceback' not in output

@@ -22,7 +22,11 @@ CONFIGURATION_ERRORS = (ParameterError, PresetError, ScenarioError, AnalysisErro
 SPIN_TIMEOUT = 0.1
 
 
-def run(node_class, prog, description, args=None):
+def run(node_class, prog, description, args=None, failures=()):
+    """Run node_class until SIGINT or SIGTERM. A node with drain(executor) takes what is
+    already queued after the signal; one with close() finishes its work before it is
+    destroyed. An exception of a `failures` type (raised while running or closing) is
+    printed as '<name>: error: ...' and exits 1."""
     argv = sys.argv if args is None else args
     argparse.ArgumentParser(
         prog=prog, description=description,
@@ -36,7 +40,8 @@ def run(node_class, prog, description, args=None):
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.append(True))
-    node = None
+    name = prog.split()[-1]
+    node = failure = None
     try:
         node = node_class()
         # Start-up objects (numba, rclpy, numpy) would make every full garbage collection
@@ -46,13 +51,25 @@ def run(node_class, prog, description, args=None):
         executor.add_node(node)
         while rclpy.ok() and not stop:
             executor.spin_once(timeout_sec=SPIN_TIMEOUT)
+        if rclpy.ok() and hasattr(node, 'drain'):
+            node.drain(executor)
     except ExternalShutdownException:
         pass
     except CONFIGURATION_ERRORS as error:
-        print(f'{prog.split()[-1]}: {error}', file=sys.stderr)
+        print(f'{name}: {error}', file=sys.stderr)
         return 2
+    except failures as error:
+        failure = error
     finally:
         if node is not None:
+            try:
+                if hasattr(node, 'close'):
+                    node.close()
+            except failures as error:
+                failure = failure or error
             node.destroy_node()
         rclpy.try_shutdown()
+    if failure is not None:
+        print(f'{name}: error: {failure}', file=sys.stderr, flush=True)
+        return 1
     return 0

@@ -12,27 +12,25 @@ Parameters (--ros-args -p NAME:=VALUE):
 
 Topics are subscribed once published (on the rig's own topics: publishers of the rig's type
 only), with their QoS, and written as received. Gaps, restarts, silence and ignored
-publishers go to /diagnostics (1 Hz) and stdout at exit. SIGINT or SIGTERM finish the bag;
+publishers go to /diagnostics (1 Hz) and stdout at exit. SIGINT or SIGTERM finish the bag
+once what the subscriptions already hold is written (at most 2 s);
 `lapping-bag recover` repairs the bag of a killed recorder.
 """
 
-import argparse
 import functools
 import sys
 import time
 from datetime import datetime
 
 from diagnostic_msgs.msg import DiagnosticArray
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.utilities import remove_ros_args
 
 from ..bag import BagError, BagWriter, BagWriteError
 from ..bag.qos import offered, request_policies
 from ..bag.stats import Reception, publisher_key
+from .node_main import run
 from .node_parameters import RECORDER
 from .parameters import NodeParameters
 from .watch import (bound_native_heap, diagnostic_array, message_class, take_publishers,
@@ -40,6 +38,8 @@ from .watch import (bound_native_heap, diagnostic_array, message_class, take_pub
 
 DEPTH = 1000            # subscription history: a burst the callbacks fall behind on is kept
 DISCOVERY_PERIOD = 0.5  # s between looks at the publishers of every topic
+DRAIN_SECONDS = 2.0     # s at most spent, after SIGINT or SIGTERM, taking what is queued
+DRAIN_QUIET = 0.2       # s without a new message that ends the drain
 
 
 class Recorder(Node):
@@ -53,6 +53,7 @@ class Recorder(Node):
                              compression=str(p['compression'])).start()
         self.topics, self.pending = set(p['topics']), set(p['topics'])
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.taken = 0
         self.reception = Reception(self.get_name(), p['expected_topics'], p['stale_timeout'],
                                    self.now())
         self.diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
@@ -100,6 +101,18 @@ class Recorder(Node):
         self.bag.add(topic, data, now, info['source_timestamp'] or now,
                      info.get('publication_sequence_number') or 0)
         self.reception.update(topic, data, self.now(), publisher_key(info))
+        self.taken += 1
+
+    def drain(self, executor):
+        """After a stop signal, take what the subscriptions already hold, so that the bag
+        ends with what had arrived: until DRAIN_QUIET passes with nothing new, for at most
+        DRAIN_SECONDS."""
+        deadline = time.monotonic() + DRAIN_SECONDS
+        quiet_since, seen = time.monotonic(), self.taken
+        while time.monotonic() < deadline and time.monotonic() - quiet_since < DRAIN_QUIET:
+            executor.spin_once(timeout_sec=0.05)
+            if self.taken != seen:
+                quiet_since, seen = time.monotonic(), self.taken
 
     def rows(self):
         return self.reception.rows(self.pending, self.bag, self.now())
@@ -113,28 +126,8 @@ class Recorder(Node):
 
 
 def main(args=None):
-    argv = sys.argv if args is None else args
-    argparse.ArgumentParser(prog='recorder', description=__doc__, usage='%(prog)s [-h] '
-                            '[--ros-args -p NAME:=VALUE ...]', formatter_class=argparse.
-                            RawDescriptionHelpFormatter).parse_args(remove_ros_args(argv)[1:])
-    rclpy.init(args=argv)
-    node = failure = None
-    try:
-        node = Recorder()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (BagError, ValueError, TypeError) as exc:   # output path, disk full, bad parameter
-        failure = exc
-    finally:
-        try:
-            node and node.close()
-        except BagError as exc:
-            failure = failure or exc
-        rclpy.try_shutdown()
-    if failure is not None:
-        print(f'recorder: error: {failure}', file=sys.stderr, flush=True)
-    return 0 if failure is None else 1
+    # output path, disk full: exit 1 with the message (a bad parameter exits 2, as every node)
+    return run(Recorder, 'recorder', __doc__, args, failures=(BagError, ValueError, TypeError))
 
 
 if __name__ == '__main__':
