@@ -337,15 +337,18 @@ def _verdict(ga, gb, da, db, m, length, deep):
     return 2
 
 
-@njit(cache=True)
-def _segment_extremes(need_x, need_w, w0, w1, at_step_end, x, v, x_end, v_end, t_end, region, h,
-                      contact, zeta, damped, c, dx, dv, har, hai, her, hei, omega, nu, fa,
-                      te_force, ca, sa, ce, se, ca1, sa1, ce1, se1, max_x, min_x, peak, nodes,
-                      nodes_per_length):
+@njit(cache=True, inline='always')
+def _segment_extremes(need_x, need_w, w0, w1, at_step_end, ends, region, h, segment, phases,
+                      max_x, min_x, peak, nodes, nodes_per_length):
     """The running extremes updated by the interior extremum of x (need_x) and of |W|
     (need_w; w0, w1 the slopes of W at the segment's ends, w1 known only at_step_end) in
-    a segment of length t_end; also the closed-form evaluations done. Not inlined: it runs
-    once or twice per ultrasonic cycle, and kept apart it leaves the step loop small."""
+    a segment; also the closed-form evaluations done. ends: x, x' at both ends and the
+    segment's length; segment: its region's constants and start state less the
+    particular solution; phases: at its start and at the step's end. (Tuples keep the
+    call within the 30 arguments an inlined call may take.)"""
+    x, v, x_end, v_end, t_end = ends
+    contact, zeta, damped, c, dx, dv, har, hai, her, hei, omega, nu, fa, te_force = segment
+    ca, sa, ce, se, ca1, sa1, ce1, se1 = phases
     evaluations = 0
     two_zeta = 2.0 * zeta
     kappa = 1.0 if contact else 0.0
@@ -834,11 +837,12 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                 need_w = w0 * region > 0.0
                         if need_x or need_w:
                             max_x, min_x, peak, n_evaluated = _segment_extremes(
-                                need_x, need_w, w0, w1, at_step_end, x, v, x_end,
-                                v_end, t_end, region, h, contact, zeta, damped, const[ri], x - hx0,
-                                v - hv0, har[ri], hai[ri], her[ri], hei[ri], omega, nu, fa, te_force,
-                                pca, psa, pce, pse, ca1, sa1, ce1, se1, max_x, min_x, peak, nodes,
-                                nodes_per_length)
+                                need_x, need_w, w0, w1, at_step_end, (x, v, x_end, v_end, t_end),
+                                region, h, (contact, zeta, damped, const[ri], x - hx0, v - hv0,
+                                            har[ri], hai[ri], her[ri], hei[ri], omega, nu, fa,
+                                            te_force),
+                                (pca, psa, pce, pse, ca1, sa1, ce1, se1), max_x, min_x, peak,
+                                nodes, nodes_per_length)
                             evaluations += n_evaluated
                     if root < 0.0:
                         if with_tangent:
