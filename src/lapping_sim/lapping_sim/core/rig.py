@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 
@@ -250,3 +251,23 @@ class LappingRig:
     def _log_growth(self) -> float:
         tangent = math.hypot(self._state[kernel.S_TANGENT_U], self._state[kernel.S_TANGENT_V])
         return self._state[kernel.S_LOG_GROWTH] + math.log(tangent)
+
+    def copy(self) -> LappingRig:
+        """An independent rig at this one's state: advancing either leaves the other as it is
+        (every array it carries is copied, so a copy may advance in another thread)."""
+        new = copy.copy(self)
+        for name, value in vars(self).items():
+            if isinstance(value, np.ndarray):
+                setattr(new, name, value.copy())
+        return new
+
+    def take_state(self, other: LappingRig) -> None:
+        """Carry on from where other, a copy of this rig, got to."""
+        for name, value in vars(other).items():
+            if isinstance(value, np.ndarray):
+                getattr(self, name)[...] = value
+
+    def fingerprint(self) -> bytes:
+        """Every array advance() reads and carries (T_a aside): two rigs of one parameter
+        set with equal fingerprints and amplitudes produce equal chunks, bit for bit."""
+        return b''.join(v.tobytes() for v in vars(self).values() if isinstance(v, np.ndarray))

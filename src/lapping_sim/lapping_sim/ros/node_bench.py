@@ -10,7 +10,8 @@ subscribes to the force and deflection topics like a recorder:
 3. the highest real-time factor sustained with publishing at the default sample
    rate: the factor is raised at run time through the parameter service; a factor
    is sustained when simulated time (chunk stamps) advances at >= 95 % of it with
-   no sequence gap;
+   no sequence gap on either topic; the ramp runs twice, with integrate_ahead off
+   (every chunk integrated in the timer's callback) and on (the node's default);
 4. before all that, in this process, where one chunk's time goes: the kernel, building
    its messages, serialising them (a 50x chunk of 0.5 s simulated at 0 and 10 N m).
 
@@ -23,10 +24,12 @@ import json
 import os
 import random
 import signal
+import struct
 import subprocess
 import sys
 import tempfile
 import time
+from collections import namedtuple
 
 import numpy as np
 import rclpy
@@ -38,13 +41,23 @@ from rclpy.parameter_client import AsyncParameterClient
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64
 
+from ..bag.cdr import ENCAPSULATION_HEADER, header_sequence, header_sequence_offset
 from ..core.params import DEFAULT_PUBLISH_SAMPLE_RATE
 from ..core.presets import load_preset
 from ..core.rig import LappingRig
 from . import qos
 from .rig_messages import chunk_messages
 
-FACTORS = (1, 2, 5, 10, 15, 20, 25, 30, 40, 50, 60, 80, 100)
+FACTORS = (1, 2, 5, 10, 15, 20, 25, 30, 40, 50, 60, 70, 80, 100)
+Received = namedtuple('Received', 'wall stamp sequence sample_period amplitude')
+
+
+def received(wall, data):
+    """A serialized LappingForce's stamp (s), sequence, sample_period and T_a: the three
+    fields after its Header's sequence are float64s, 8-byte aligned like it."""
+    offset, order = header_sequence_offset(data)
+    sec, nanosec = struct.unpack_from(order + 'iI', data, ENCAPSULATION_HEADER)
+    return Received(wall, sec + 1e-9 * nanosec, *struct.unpack_from(order + 'Qdd', data, offset))
 
 
 def simulator_executable():
@@ -64,12 +77,18 @@ class Probe:
         self.node = rclpy.create_node('node_bench_probe', context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
-        self.forces = []
+        # Serialized messages, as the recorder takes them: decoding 1.5 MB of samples into
+        # Python per chunk at 60x would cost this process a quarter of a core on the two
+        # the node runs on. Kept: what each chunk's header says, not the chunk.
+        self.forces, self.deflection_sequences = [], []
         self.node.create_subscription(
-            LappingForce, 'lapping/force', lambda m: self.forces.append((time.monotonic(), m)),
-            qos.DATA)
-        self.node.create_subscription(MeshDeflection, 'lapping/deflection', lambda m: None,
-                                      qos.DATA)
+            LappingForce, 'lapping/force',
+            lambda data: self.forces.append(received(time.monotonic(), data)), qos.DATA,
+            raw=True)
+        self.node.create_subscription(
+            MeshDeflection, 'lapping/deflection',
+            lambda data: self.deflection_sequences.append(header_sequence(data)), qos.DATA,
+            raw=True)
         self.command = self.node.create_publisher(Float64, 'lapping/ultrasonic_amplitude',
                                                   qos.COMMAND)
         self.parameters = AsyncParameterClient(self.node, '/simulator')
@@ -152,9 +171,8 @@ def measure_latency(probe, count, chunk_period):
         start = len(probe.forces)
         sent = time.monotonic()
         probe.command.publish(Float64(data=value))
-        probe.spin_until(lambda: any(m.ultrasonic_amplitude == value
-                                     for _, m in probe.forces[start:]), 10.0)
-        arrived = next(t for t, m in probe.forces[start:] if m.ultrasonic_amplitude == value)
+        probe.spin_until(lambda: any(r.amplitude == value for r in probe.forces[start:]), 10.0)
+        arrived = next(r.wall for r in probe.forces[start:] if r.amplitude == value)
         latencies.append(arrived - sent)
         probe.spin_for(random.uniform(0.0, chunk_period))   # sample every phase of the timer
     return np.array(latencies)
@@ -163,16 +181,35 @@ def measure_latency(probe, count, chunk_period):
 def achieved_factor(probe, factor, window):
     probe.set(real_time_factor=float(factor))
     probe.spin_for(1.0)   # settle
-    start = len(probe.forces)
+    start, start_deflection = len(probe.forces), len(probe.deflection_sequences)
     probe.spin_for(window)
     received = probe.forces[start:]
-    wall = np.array([t for t, _ in received])
-    sim = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for _, m in received])
-    sequences = np.array([m.sequence for _, m in received])
-    gaps = int(np.sum(np.diff(sequences) != 1)) if len(sequences) > 1 else -1
+    wall, sim = np.array([r.wall for r in received]), np.array([r.stamp for r in received])
+    gaps = sum(sequence_gaps(s) for s in (
+        [r.sequence for r in received], probe.deflection_sequences[start_deflection:]))
     if len(wall) < 3:
         return 0.0, gaps
     return float(np.polyfit(wall, sim, 1)[0]), gaps
+
+
+def highest_factor(probe, factors, window, mode):
+    """The factor ramp: the highest factor sustained before the first that is not."""
+    best, tried = 0.0, []
+    for factor in factors:
+        achieved, gaps = achieved_factor(probe, factor, window)
+        ok = achieved >= 0.95 * factor and gaps == 0
+        tried.append({'factor': factor, 'achieved': round(achieved, 3), 'gaps': gaps})
+        print(f'[{mode}] real-time factor {factor:g}: achieved {achieved:.3f}, sequence gaps '
+              f'{gaps} -> {"sustained" if ok else "NOT sustained"}', flush=True)
+        if not ok:
+            break
+        best = factor
+    return best, tried
+
+
+def sequence_gaps(sequences):
+    """Places where a sequence number is not the one before plus 1 (-1: too few to tell)."""
+    return int(np.sum(np.diff(sequences) != 1)) if len(sequences) > 1 else -1
 
 
 def main(argv=None):
@@ -203,7 +240,7 @@ def main(argv=None):
         probe.spin_until(lambda: len(probe.forces) > 10, 60.0)
         probe.spin_until(probe.parameters.services_are_ready, 30.0)
         chunk_period = probe.get('chunk_period')
-        rate = 1.0 / probe.forces[-1][1].sample_period
+        rate = 1.0 / probe.forces[-1].sample_period
         cpu = measure_cpu(probe, proc.pid, args.cpu_seconds)
         print(f'CPU at real-time factor 1: {100 * cpu:.1f} % of one core')
         jitter = timer_jitter(chunk_period, 3.0)
@@ -218,19 +255,18 @@ def main(argv=None):
         # default (no impacts), the exact kernel's cost there being the steps alone
         probe.command.publish(Float64(data=args.amplitude))
         probe.spin_for(0.5)
-        best, tried = 0.0, []
-        for factor in (float(f) for f in args.factors.split(',')):
-            achieved, gaps = achieved_factor(probe, factor, args.window)
-            ok = achieved >= 0.95 * factor and gaps == 0
-            tried.append({'factor': factor, 'achieved': round(achieved, 3), 'gaps': gaps})
-            print(f'real-time factor {factor:g}: achieved {achieved:.3f}, sequence gaps {gaps}'
-                  f' -> {"sustained" if ok else "NOT sustained"}')
-            if not ok:
-                break
-            best = factor
-        print(f'highest real-time factor sustained: {best:g} '
-              f'(publishing at {rate:.6g} Hz samples, T_a = {args.amplitude:g} N m)')
-        print(json.dumps({'max_real_time_factor': best, 'latency_p50_ms': round(1e3 * p50, 3),
+        factors = [float(f) for f in args.factors.split(',')]
+        best, tried = {}, {}
+        for ahead in (False, True):   # the node's default, integrate_ahead true, last
+            probe.set(integrate_ahead=ahead, real_time_factor=1.0)
+            mode = 'ahead' if ahead else 'in_place'
+            best[mode], tried[mode] = highest_factor(probe, factors, args.window, mode)
+        print(f'highest real-time factor sustained: {best["ahead"]:g} (in place: '
+              f'{best["in_place"]:g}; ratio {best["ahead"] / max(best["in_place"], 1e-9):.2f}; '
+              f'publishing at {rate:.6g} Hz samples, T_a = {args.amplitude:g} N m)')
+        print(json.dumps({'max_real_time_factor': best['ahead'],
+                          'max_real_time_factor_in_place': best['in_place'],
+                          'latency_p50_ms': round(1e3 * p50, 3),
                           'latency_p99_ms': round(1e3 * p99, 3),
                           'sleep_late_p99_ms': round(1e3 * np.percentile(jitter, 99), 3),
                           'sleep_late_max_ms': round(1e3 * jitter.max(), 3),

@@ -76,6 +76,8 @@ def diagnostics_message(node):
                   start=node.gate.state, step_chunks_owed=node.rig_services.owed,
                   integration='failed' if node.failure else 'ok',
                   commands_taken=node.inbox.taken, commands_superseded=node.inbox.superseded,
+                  chunks_taken_ahead=node.ahead.taken,
+                  chunks_discarded_ahead=node.ahead.discarded,
                   **node.amplitude.counts)
     status = DiagnosticStatus(level=level, name=f'{node.get_name()}: rig', message=message,
                               hardware_id=HARDWARE_ID,

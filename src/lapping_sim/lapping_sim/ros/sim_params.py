@@ -70,6 +70,9 @@ NODE = (
          'this long, T_a ramps to 0 (0 = off)', 's', 0.0, 3600.0),
     Spec('timeout_ramp_time', 1.0, 'wall time of the ramp to 0 after a command timeout '
          '(0 = at once)', 's', 0.0, 60.0),
+    Spec('integrate_ahead', True, 'integrate the next chunk in a worker thread while this one '
+         'is published; it is used only if nothing it depends on changed meanwhile (T_a, a '
+         'parameter, a reset), else integrated again: the data are the same either way'),
     Spec('lockstep', False, 'advance only through the step service: identical data every run'),
     Spec('frame_id', 'mesh', 'header.frame_id of the data topics', read_only=True),
     Spec('diagnostics_period', 1.0, 'wall-clock period of /diagnostics', 's', 0.1, 60.0,

@@ -20,6 +20,7 @@ from . import qos as profiles
 from . import sim_params
 from ..core.params import parameter_names
 from ..core.rig import LappingRig
+from .chunk_ahead import ChunkAhead
 from .command_inbox import CommandInbox
 from .node_main import run
 from .pacing import Amplitude, Pace
@@ -50,7 +51,7 @@ class SimulatorNode(Node):
         self.rig_services = RigServices(self)
         self.sequence = self.strobe_sequence = 0
         self.paused, self.failure = False, ''
-        self.pace, self.carry = Pace(), 0.0
+        self.pace, self.carry, self.ahead = Pace(), 0.0, ChunkAhead()
         self.gate = StartGate(self.pubs, DATA_TOPICS, p['wait_for_subscribers'],
                               p['wait_timeout'], self.get_logger())
         self.set_decimation()
@@ -76,7 +77,8 @@ class SimulatorNode(Node):
                                 p['timeout_ramp_time'])
         allowed = self.allowed()
         running = not (self.paused or p['lockstep'] or self.failure) and allowed != 0
-        steps = self.advance_chunk(periods if allowed is None else 1).steps if running else 0
+        steps = self.advance_chunk(periods if allowed is None else 1, ahead=allowed is None
+                                   ).steps if running else 0
         self.rig_services.work_off(self.allowed())
         self.pace.ran(now, running and allowed is None, steps * self.rig.grid.step_seconds)
         self.p.publish_value('ultrasonic_amplitude', self.amplitude.value)
@@ -86,19 +88,24 @@ class SimulatorNode(Node):
         self.amplitude.report(self.p['max_amplitude'])
         self.diag_pub.publish(diagnostics_message(self))
 
-    def advance_chunk(self, periods=1):
-        self.carry += periods * self.p['real_time_factor'] * self.p['chunk_period'] \
+    def chunk_steps(self, periods):
+        """Steps of a chunk of periods chunk periods, and the fraction of a step carried on."""
+        exact = self.carry + periods * self.p['real_time_factor'] * self.p['chunk_period'] \
             / self.rig.grid.step_seconds
-        n = round(self.carry)
-        self.carry -= n
+        return round(exact), exact - round(exact)
+
+    def advance_chunk(self, periods=1, ahead=False):
+        n, self.carry = self.chunk_steps(periods)
         self.rig.amplitude = self.amplitude.value
-        c = self.rig.advance(n, self.decimation)
+        c = self.ahead.advance(self.rig, n, self.decimation)
         if c.status != 0:   # nothing of a failed chunk is published: it may hold NaN
             self.failure = (f'integration stopped at t = {self.rig.time:.9g} s: non-finite '
                             f'state (status {c.status}); nothing of the chunk published')
             self.failed_at = self.rig.time
             self.get_logger().error(self.failure + '; change a parameter, then reset')
             return c
+        if ahead and self.p['integrate_ahead']:   # the next chunk, while this one is published
+            self.ahead.start(self.rig, self.chunk_steps(1)[0], self.decimation)
         self.sequence += 1
         frame = self.p['frame_id']
         for publisher, message in zip(self.pubs, chunk_messages(
@@ -121,6 +128,10 @@ class SimulatorNode(Node):
         if 'chunk_period' in changes:
             self.destroy_timer(self.timer)
             self.timer = self.create_timer(changes['chunk_period'], self.on_tick, clock=self.steady)
+
+    def destroy_node(self):
+        self.ahead.close()
+        super().destroy_node()
 
 
 def main(args=None):
