@@ -39,7 +39,6 @@ def test_a_chunk_from_ahead_equals_the_chunk_integrated_in_place():
     ahead = ChunkAhead()
     chunks, rig = run(script, ahead)
     reference, reference_rig = run(script)
-    ahead.close()
     for a, b in zip(chunks, reference):
         same(a, b)
     assert rig.fingerprint() == reference_rig.fingerprint() and rig.state() == reference_rig.state()
@@ -56,7 +55,6 @@ def test_any_change_of_what_a_chunk_depends_on_discards_it():
     ahead = ChunkAhead()
     chunks, _ = run(script, ahead)
     reference, _ = run(script)
-    ahead.close()
     for a, b in zip(chunks, reference):
         same(a, b)
     assert (ahead.taken, ahead.discarded) == (2, 4)
@@ -69,7 +67,6 @@ def test_another_rig_never_takes_the_chunk_even_with_equal_arrays():
     other = rig.copy()   # as a rebuilt rig may be: its integrator and TE are no arrays
     assert other.fingerprint() == rig.fingerprint()
     chunk = ahead.advance(other, N, 1)
-    ahead.close()
     assert (ahead.taken, ahead.discarded) == (0, 1)
     reference = LappingRig(load_preset())
     reference.advance(N)
@@ -85,5 +82,4 @@ def test_at_most_one_chunk_is_in_the_worker():
     ahead.advance(rig, 10, 1)   # discards the long one, which may still be running
     ahead.start(rig, 10, 1)
     assert ahead.running is first or first.done()
-    ahead.close()
-    assert first.done()
+    first.result()

@@ -12,7 +12,8 @@ one integrated in place: commands still apply at the next chunk boundary, and se
 numbers and content do not change.
 
 At most one chunk is ever ahead or being integrated (no new one starts while a discarded
-one still runs); taken and discarded chunks are counted.
+one still runs); taken and discarded chunks are counted. The worker touches no ROS entity:
+at exit the interpreter waits for it, one chunk's kernel time at most.
 """
 
 from concurrent.futures import ThreadPoolExecutor
@@ -49,8 +50,3 @@ class ChunkAhead:
         ahead = rig.copy()
         self.running = self.worker.submit(ahead.advance, n_steps, decimation)
         self.pending = (self.inputs(rig, n_steps, decimation), ahead, self.running)
-
-    def close(self):
-        """Wait for a chunk still being integrated (one chunk's kernel time at most)."""
-        self.pending = None
-        self.worker.shutdown(wait=True, cancel_futures=True)

@@ -129,10 +129,6 @@ class SimulatorNode(Node):
             self.destroy_timer(self.timer)
             self.timer = self.create_timer(changes['chunk_period'], self.on_tick, clock=self.steady)
 
-    def destroy_node(self):
-        self.ahead.close()
-        super().destroy_node()
-
 
 def main(args=None):
     return run(SimulatorNode, 'ros2 run lapping_sim simulator', sim_params.help_text(), args)
