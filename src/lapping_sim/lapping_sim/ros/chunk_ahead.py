@@ -16,6 +16,7 @@ one still runs); taken and discarded chunks are counted. The worker touches no R
 at exit the interpreter waits for it, one chunk's kernel time at most.
 """
 
+import time
 from concurrent.futures import ThreadPoolExecutor
 
 
@@ -25,6 +26,7 @@ class ChunkAhead:
         self.pending = None    # (inputs, the rig copy, future of its chunk)
         self.running = None    # future of the last chunk started, taken or not
         self.taken = self.discarded = 0
+        self.seconds = 0.0     # wall s the worker took for the last chunk (0: integrated in place)
 
     @staticmethod
     def inputs(rig, n_steps, decimation):
@@ -36,11 +38,12 @@ class ChunkAhead:
         if pending is not None:
             inputs, ahead, future = pending
             if inputs[0] is rig and inputs[1:] == self.inputs(rig, n_steps, decimation)[1:]:
-                chunk = future.result()
+                chunk, self.seconds = future.result()
                 rig.take_state(ahead)
                 self.taken += 1
                 return chunk
             self.discarded += 1
+        self.seconds = 0.0
         return rig.advance(n_steps, decimation)
 
     def start(self, rig, n_steps, decimation):
@@ -48,5 +51,10 @@ class ChunkAhead:
         if self.pending is not None or (self.running is not None and not self.running.done()):
             return
         ahead = rig.copy()
-        self.running = self.worker.submit(ahead.advance, n_steps, decimation)
+        self.running = self.worker.submit(_timed, ahead.advance, n_steps, decimation)
         self.pending = (self.inputs(rig, n_steps, decimation), ahead, self.running)
+
+
+def _timed(function, *args):
+    start = time.monotonic()
+    return function(*args), time.monotonic() - start

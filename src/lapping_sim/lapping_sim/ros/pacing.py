@@ -80,12 +80,14 @@ class Pace:
         self.owed -= periods
         return periods
 
-    def ran(self, now, running, sim_seconds):
-        """Record a tick that started at now (steady clock)."""
+    def ran(self, now, running, sim_seconds, elsewhere=0.0):
+        """Record a tick that started at now (steady clock); elsewhere: wall s its chunk took
+        in another thread (integrated ahead), which leaves no more headroom than the tick."""
         if running:
             self.sim += sim_seconds
             self.wall += (now - self.last) if self.running else 0.0
-        self.running, self.last, self.busy = running, now, time.monotonic() - now
+        self.running, self.last = running, now
+        self.busy = max(time.monotonic() - now, elsewhere)
 
     def rates(self):
         """(wall s of the window, real-time factor over the window, over the whole run)."""

@@ -80,7 +80,8 @@ class SimulatorNode(Node):
         steps = self.advance_chunk(periods if allowed is None else 1, ahead=allowed is None
                                    ).steps if running else 0
         self.rig_services.work_off(self.allowed())
-        self.pace.ran(now, running and allowed is None, steps * self.rig.grid.step_seconds)
+        self.pace.ran(now, running and allowed is None, steps * self.rig.grid.step_seconds,
+                      self.ahead.seconds)
         self.p.publish_value('ultrasonic_amplitude', self.amplitude.value)
         self.publish_clock()
 
