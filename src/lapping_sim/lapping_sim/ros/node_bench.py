@@ -4,7 +4,8 @@ Starts the installed `simulator` executable (found like `ros2 run` finds it) in 
 subprocess on a private ROS domain and measures, in one run, with a probe node that
 subscribes to the force and deflection topics like a recorder:
 
-1. the node's CPU share at real-time factor 1 (from /proc/<pid>/stat);
+1. the node's CPU share at real-time factor 1 (from /proc/<pid>/stat), integrate_ahead
+   off and on, alternated;
 2. command-to-effect latency: wall time from publishing an amplitude command to
    receiving the first chunk that carries it (p50, p99 over --commands commands);
 3. the highest real-time factor sustained with publishing at the default sample
@@ -241,8 +242,14 @@ def main(argv=None):
         probe.spin_until(probe.parameters.services_are_ready, 30.0)
         chunk_period = probe.get('chunk_period')
         rate = 1.0 / probe.forces[-1].sample_period
-        cpu = measure_cpu(probe, proc.pid, args.cpu_seconds)
-        print(f'CPU at real-time factor 1: {100 * cpu:.1f} % of one core')
+        cpu = {}
+        for ahead in (False, True, False, True):   # alternated: the load changes meanwhile
+            probe.set(integrate_ahead=ahead)
+            cpu.setdefault('ahead' if ahead else 'in_place', []).append(
+                measure_cpu(probe, proc.pid, args.cpu_seconds / 2))
+        cpu = {k: float(np.mean(v)) for k, v in cpu.items()}
+        print(f'CPU at real-time factor 1: {100 * cpu["ahead"]:.1f} % of one core '
+              f'({100 * cpu["in_place"]:.1f} % with integrate_ahead off)')
         jitter = timer_jitter(chunk_period, 3.0)
         print(f'this machine: a {1e3 * chunk_period:g} ms sleep wakes late by p99 '
               f'{1e3 * np.percentile(jitter, 99):.2f} ms, max {1e3 * jitter.max():.2f} ms')
@@ -271,7 +278,9 @@ def main(argv=None):
                           'sleep_late_p99_ms': round(1e3 * np.percentile(jitter, 99), 3),
                           'sleep_late_max_ms': round(1e3 * jitter.max(), 3),
                           'chunk_period_ms': 1e3 * chunk_period,
-                          'cpu_share_at_real_time': round(cpu, 4), 'sample_rate_hz': rate,
+                          'cpu_share_at_real_time': round(cpu['ahead'], 4),
+                          'cpu_share_at_real_time_in_place': round(cpu['in_place'], 4),
+                          'sample_rate_hz': rate,
                           'chunk_profile': profile, 'factors': tried}))
         return 0
     finally:
