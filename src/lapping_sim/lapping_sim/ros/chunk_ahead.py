@@ -26,7 +26,7 @@ class ChunkAhead:
         self.pending = None    # (inputs, the rig copy, future of its chunk)
         self.running = None    # future of the last chunk started, taken or not
         self.taken = self.discarded = 0
-        self.seconds = 0.0     # wall s the worker took for the last chunk (0: integrated in place)
+        self.seconds = 0.0     # wall s the last chunk took in the worker before it was waited for
 
     @staticmethod
     def inputs(rig, n_steps, decimation):
@@ -38,7 +38,9 @@ class ChunkAhead:
         if pending is not None:
             inputs, ahead, future = pending
             if inputs[0] is rig and inputs[1:] == self.inputs(rig, n_steps, decimation)[1:]:
-                chunk, self.seconds = future.result()
+                waited = time.monotonic()
+                chunk, seconds = future.result()
+                self.seconds = max(0.0, seconds - (time.monotonic() - waited))
                 rig.take_state(ahead)
                 self.taken += 1
                 return chunk

@@ -80,14 +80,15 @@ class Pace:
         self.owed -= periods
         return periods
 
-    def ran(self, now, running, sim_seconds, elsewhere=0.0):
-        """Record a tick that started at now (steady clock); elsewhere: wall s its chunk took
-        in another thread (integrated ahead), which leaves no more headroom than the tick."""
+    def ran(self, now, running, sim_seconds, ahead=0.0):
+        """Record a tick that started at now (steady clock); ahead: wall s its chunk took in
+        another thread before the tick (integrated ahead). Both count as the chunk's cost:
+        a catch-up chunk is integrated in the tick, and then no thread runs beside it."""
         if running:
             self.sim += sim_seconds
             self.wall += (now - self.last) if self.running else 0.0
         self.running, self.last = running, now
-        self.busy = max(time.monotonic() - now, elsewhere)
+        self.busy = time.monotonic() - now + ahead
 
     def rates(self):
         """(wall s of the window, real-time factor over the window, over the whole run)."""
