@@ -16,12 +16,19 @@ one still runs); taken and discarded chunks are counted. The worker touches no R
 at exit the interpreter waits for it, one chunk's kernel time at most.
 """
 
+import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
+
+# s a thread waiting for the GIL waits before it asks the holder to drop it. The worker
+# needs the GIL briefly to start the kernel; at Python's default (5 ms) it waited while
+# the executor built and published the chunk before, and the two barely overlapped.
+SWITCH_INTERVAL = 0.0005
 
 
 class ChunkAhead:
     def __init__(self):
+        sys.setswitchinterval(SWITCH_INTERVAL)
         self.worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix='chunk_ahead')
         self.pending = None    # (inputs, the rig copy, future of its chunk)
         self.running = None    # future of the last chunk started, taken or not
