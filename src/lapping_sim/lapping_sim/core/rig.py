@@ -277,7 +277,9 @@ class LappingRig:
 
     def copy(self) -> LappingRig:
         """An independent rig at this one's state: advancing either leaves the other as it is
-        (every array it carries is copied, so a copy may advance in another thread)."""
+        (every array it carries is copied, so a copy may advance in another thread). The
+        sample pool is shared: a buffer is handed out only while nothing else refers to it,
+        and the checking frame's own reference closes the gap between threads."""
         new = copy.copy(self)
         for name, value in vars(self).items():
             if isinstance(value, np.ndarray):
