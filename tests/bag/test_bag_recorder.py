@@ -2,6 +2,7 @@
 (loopback), the recorder started as `ros2 run lapping_sim recorder` starts it; the bags
 are read back with rosbags and the mcap library."""
 
+import glob
 import json
 import os
 import signal
@@ -298,3 +299,27 @@ def test_a_stop_signal_still_writes_what_the_subscriptions_hold(tmp_path):
     assert rc == 0, recorder.stderr()
     assert sequences(read_rosbags(bag_dir)[0]['/lapping/force']) == list(range(1, 81))
     assert 'recorder: /lapping/force: received 80, missed 0' in recorder.stdout()
+
+
+def test_a_stop_signal_leaves_out_what_is_published_after_it(tmp_path):
+    """A live publisher: the drain ends the bag where the signal came, not 2 s later."""
+    bag_dir = str(tmp_path / 'bag')
+    recorder = start_recorder(tmp_path, bag_dir)
+    publisher = start_publisher(tmp_path, '--rate', '100', '--forever', '--samples', '10',
+                                '--topics', 'force')
+    try:
+        assert publisher.wait_for_output('publisher: publishing', 120, stream='stdout')
+        time.sleep(1.0)
+        signalled = time.time_ns()
+        rc = recorder.stop(signal.SIGINT)
+    finally:
+        publisher.close()
+        recorder.close()
+    assert rc == 0, recorder.stderr()
+    sent = []
+    for path in sorted(glob.glob(os.path.join(bag_dir, '*.mcap'))):
+        with open(path, 'rb') as f:
+            sent += [m.publish_time for _, _, m in make_reader(f).iter_messages()]
+    assert len(sent) >= 50
+    # the loop notices the signal within its 0.1 s spin timeout
+    assert max(sent) <= signalled + 0.3e9, (max(sent) - signalled) / 1e9

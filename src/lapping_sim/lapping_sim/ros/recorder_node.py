@@ -13,7 +13,7 @@ Parameters (--ros-args -p NAME:=VALUE):
 Topics are subscribed once published (on the rig's own topics: publishers of the rig's type
 only), with their QoS, and written as received. Gaps, restarts, silence and ignored
 publishers go to /diagnostics (1 Hz) and stdout at exit. SIGINT or SIGTERM finish the bag
-once what the subscriptions already hold is written (at most 2 s);
+once what was published before them and is still queued is written (at most 2 s);
 `lapping-bag recover` repairs the bag of a killed recorder.
 """
 
@@ -54,6 +54,7 @@ class Recorder(Node):
         self.topics, self.pending = set(p['topics']), set(p['topics'])
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.taken = 0
+        self.stopped_at = None   # ns, wall clock of the stop signal, once it came
         self.reception = Reception(self.get_name(), p['expected_topics'], p['stale_timeout'],
                                    self.now())
         self.diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
@@ -98,15 +99,18 @@ class Recorder(Node):
         # log time: when taken, in delivery order (received_timestamp is not: a resent sample
         # arrives after its successor)
         now = time.time_ns()
-        self.bag.add(topic, data, now, info['source_timestamp'] or now,
-                     info.get('publication_sequence_number') or 0)
+        sent = info['source_timestamp'] or now
+        if self.stopped_at is not None and sent > self.stopped_at:
+            return   # published after the stop signal: not this bag's
+        self.bag.add(topic, data, now, sent, info.get('publication_sequence_number') or 0)
         self.reception.update(topic, data, self.now(), publisher_key(info))
         self.taken += 1
 
     def drain(self, executor):
-        """After a stop signal, take what the subscriptions already hold, so that the bag
-        ends with what had arrived: until DRAIN_QUIET passes with nothing new, for at most
-        DRAIN_SECONDS."""
+        """After a stop signal, take what was published before it and is still queued or
+        on its way, so that the bag ends where the signal came: until DRAIN_QUIET passes
+        with nothing more of it, for at most DRAIN_SECONDS."""
+        self.stopped_at = time.time_ns()
         deadline = time.monotonic() + DRAIN_SECONDS
         quiet_since, seen = time.monotonic(), self.taken
         while time.monotonic() < deadline and time.monotonic() - quiet_since < DRAIN_QUIET:
