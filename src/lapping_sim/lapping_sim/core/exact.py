@@ -68,7 +68,7 @@ NODE_RHO = 0.05               # the most any motion turns (rad) over half a node
 STACK = MAX_DEPTH + 2
 
 # Counters of the work done (int_stats slots after the kernel's own).
-I_EVALUATIONS = N_INT_STATS   # evaluations at a partial length (series, Newton, extremes)
+I_EVALUATIONS = N_INT_STATS   # evaluations at a partial length (halvings, Newton, extremes)
 I_CROSSINGS = N_INT_STATS + 1  # crossings located
 N_EXACT_INT_STATS = N_INT_STATS + 2
 
@@ -219,7 +219,7 @@ def _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
     anchored at its start: dx, dv the state less the harmonics' particular solution there,
     c the constant force, (ca, sa), (ce, se) the ultrasonic and mesh phases at the start.
     Tabled transitions and rotations at the nearest node and short series for the rest:
-    cheaper than building the series for a few points."""
+    no exp, sin or cos."""
     x, v, ca, sa, ce, se = _state_at(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
                                      nu, ca, sa, ce, se, nodes, nodes_per_length)
     kappa = 1.0 if contact else 0.0
