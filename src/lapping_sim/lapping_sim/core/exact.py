@@ -53,13 +53,12 @@ import math
 import numpy as np
 from numba import njit
 
-from .kernel import (F_MAX_X, F_MIN_X, F_PEAK, F_SUM_SQUARES, I_BACK_IMPACTS, I_DRIVE_IMPACTS,
-                     I_SAMPLES, I_STEPS, I_STROBES, K_REGION, K_STEP, N_FLOAT_STATS, N_INT_STATS,
-                     RESYNC_STEPS, S_LOG_GROWTH, S_TANGENT_U, S_TANGENT_V, S_U, S_V, SAMPLE_ROWS,
-                     STATUS_BAD_ARGUMENT, STATUS_NONFINITE, STATUS_OK, STROBE_ROWS, TE_PARABOLIC,
-                     TE_SINE, TWO_PI, C_BACKLASH, C_EPS, C_FA, C_FM, C_FORCE_SCALE, C_MESH_CYCLES,
-                     C_NU, C_OMEGA, C_STEP, C_ULTRASONIC_CYCLES, C_WN, C_ZETA, cycle_phase,
-                     cos_sin_at, record_sample, renormalised)
+from .kernel import (K_REGION, K_STEP, N_FLOAT_STATS, N_INT_STATS, RESYNC_STEPS, S_LOG_GROWTH,
+                     S_TANGENT_U, S_TANGENT_V, S_U, S_V, SAMPLE_ROWS, STATUS_BAD_ARGUMENT,
+                     STATUS_NONFINITE, STATUS_OK, STROBE_ROWS, TE_PARABOLIC, TE_SINE, TWO_PI,
+                     C_BACKLASH, C_EPS, C_FA, C_FM, C_FORCE_SCALE, C_MESH_CYCLES, C_NU, C_OMEGA,
+                     C_STEP, C_ULTRASONIC_CYCLES, C_WN, C_ZETA, cycle_phase, cos_sin_at,
+                     record_sample, renormalised, write_back, crossed)
 
 MAX_CROSSINGS_PER_STEP = 16
 MAX_DEPTH = 48                # halvings of a step before an undecided interval is accepted
@@ -418,6 +417,17 @@ def _whole_step_rows(full, har, hai, her, hei, const, omega, nu, rot_ca, rot_sa,
     return rows
 
 
+@njit(cache=True, inline='always')
+def _whole_step(rows, ri, x, v, ca, sa, ce, se):
+    """(x, x') one whole step on in region ri + 1 (see _whole_step_rows). The state's terms
+    come last, so that the chain from one step's x to the next stays short."""
+    xe = ((rows[ri, 0, 2] * ca + rows[ri, 0, 3] * sa + rows[ri, 0, 4] * ce
+           + rows[ri, 0, 5] * se + rows[ri, 0, 6]) + (rows[ri, 0, 0] * x + rows[ri, 0, 1] * v))
+    ve = ((rows[ri, 1, 2] * ca + rows[ri, 1, 3] * sa + rows[ri, 1, 4] * ce
+           + rows[ri, 1, 5] * se + rows[ri, 1, 6]) + (rows[ri, 1, 0] * x + rows[ri, 1, 1] * v))
+    return xe, ve
+
+
 @njit(cache=True, nogil=True)
 def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mesh,
                   n_steps, decimation, with_tangent, samples, strobes, float_stats, int_stats):
@@ -577,12 +587,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
         fast = False
         if split >= h:
             ri = region + 1
-            xe = ((rows[ri, 0, 2] * ca + rows[ri, 0, 3] * sa + rows[ri, 0, 4] * ce
-                   + rows[ri, 0, 5] * se + rows[ri, 0, 6])
-                  + (rows[ri, 0, 0] * x + rows[ri, 0, 1] * v))
-            ve = ((rows[ri, 1, 2] * ca + rows[ri, 1, 3] * sa + rows[ri, 1, 4] * ce
-                   + rows[ri, 1, 5] * se + rows[ri, 1, 6])
-                  + (rows[ri, 1, 0] * x + rows[ri, 1, 1] * v))
+            xe, ve = _whole_step(rows, ri, x, v, ca, sa, ce, se)
             if (v > 0.0 and ve > 0.0) or (v < 0.0 and ve < 0.0):
                 hv0 = omega * (har[ri] * ca - hai[ri] * sa) + nu * (her[ri] * ce - hei[ri] * se)
                 if region != 0:
@@ -630,10 +635,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     if whole:   # as the fast path maps it
                         p11, p12 = rows[ri, 0, 0], rows[ri, 0, 1]
                         p21, p22 = rows[ri, 1, 0], rows[ri, 1, 1]
-                        xe = ((rows[ri, 0, 2] * ca + rows[ri, 0, 3] * sa + rows[ri, 0, 4] * ce
-                               + rows[ri, 0, 5] * se + rows[ri, 0, 6]) + (p11 * x + p12 * v))
-                        ve = ((rows[ri, 1, 2] * ca + rows[ri, 1, 3] * sa + rows[ri, 1, 4] * ce
-                               + rows[ri, 1, 5] * se + rows[ri, 1, 6]) + (p21 * x + p22 * v))
+                        xe, ve = _whole_step(rows, ri, x, v, ca, sa, ce, se)
                     elif length > 0.0:
                         p11, p12, p21, p22, kx, kv = _transition_at(contact, length, zeta, damped,
                                                                     nodes, nodes_per_length)
@@ -860,14 +862,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     pca, psa, pce, pse = rca, rsa, rce, rse
                     piece_start += root
                     whole = False
-                    if region == 0:
-                        region = 1 if boundary > 0.0 else -1
-                        if region == 1:
-                            drive += 1
-                        else:
-                            back += 1
-                    else:
-                        region = 0
+                    region, drive, back = crossed(region, boundary, drive, back)
             # round-off at a tangency may leave x just outside: the region follows x
             if region == 0 and x > 1.0:
                 region = 1
@@ -907,22 +902,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
         if jump_at_end:
             v += junction_jump
 
-    state[S_U] = x
-    state[S_V] = v
-    state[S_TANGENT_U] = tu
-    state[S_TANGENT_V] = tv
-    state[S_LOG_GROWTH] = log_growth
-    clock[K_STEP] = k
-    clock[K_REGION] = region
-    float_stats[F_PEAK] = peak
-    float_stats[F_SUM_SQUARES] = sum_sq
-    float_stats[F_MIN_X] = min_x
-    float_stats[F_MAX_X] = max_x
-    int_stats[I_DRIVE_IMPACTS] = drive
-    int_stats[I_BACK_IMPACTS] = back
-    int_stats[I_SAMPLES] = n_samples
-    int_stats[I_STROBES] = n_strobes
-    int_stats[I_STEPS] = done
+    write_back(state, clock, float_stats, int_stats, x, v, tu, tv, log_growth, k, region,
+               (peak, sum_sq, min_x, max_x), (drive, back, n_samples, n_strobes, done))
     int_stats[I_EVALUATIONS] = evaluations
     int_stats[I_CROSSINGS] = located
     return status

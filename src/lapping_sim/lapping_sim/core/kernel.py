@@ -164,6 +164,36 @@ def record_sample(samples, n, time, x, x_dot, w, b, w_n, force_scale):
 
 
 @njit(cache=True, inline='always')
+def crossed(region, boundary, drive, back):
+    """The region after crossing boundary (+1 or -1), and the impact counts: entering a
+    contact from the gap is an impact on that flank; leaving one is not."""
+    if region != 0:
+        return 0, drive, back
+    if boundary > 0.0:
+        return 1, drive + 1, back
+    return -1, drive, back + 1
+
+
+@njit(cache=True, inline='always')
+def write_back(state, clock, float_stats, int_stats, u, v, tu, tv, log_growth, k, region,
+               floats, counts):
+    """The carried state and clock, and the chunk's statistics, out of a kernel: floats
+    (peak, sum of W^2, min x, max x) and counts (drive, back impacts, samples, strobes,
+    steps)."""
+    state[S_U] = u
+    state[S_V] = v
+    state[S_TANGENT_U] = tu
+    state[S_TANGENT_V] = tv
+    state[S_LOG_GROWTH] = log_growth
+    clock[K_STEP] = k
+    clock[K_REGION] = region
+    float_stats[F_PEAK], float_stats[F_SUM_SQUARES] = floats[0], floats[1]
+    float_stats[F_MIN_X], float_stats[F_MAX_X] = floats[2], floats[3]
+    int_stats[I_DRIVE_IMPACTS], int_stats[I_BACK_IMPACTS] = counts[0], counts[1]
+    int_stats[I_SAMPLES], int_stats[I_STROBES], int_stats[I_STEPS] = counts[2], counts[3], counts[4]
+
+
+@njit(cache=True, inline='always')
 def renormalised(tu, tv, log_growth):
     """The tangent vector scaled to unit length, its log norm added to the growth."""
     norm = math.sqrt(tu * tu + tv * tv)
@@ -390,14 +420,7 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
                 if with_tangent:
                     tu, tv = _rk4_tangent(tu, tv, region, length, two_zeta)
                 offset += length
-                if region == 0:
-                    region = 1 if boundary > 0.0 else -1
-                    if region == 1:
-                        drive += 1
-                    else:
-                        back += 1
-                else:
-                    region = 0
+                region, drive, back = crossed(region, boundary, drive, back)
                 rest = h - offset
                 un, vn, _, _ = _substep(u, v, region, offset, rest, c, s, ce, se, p0, omega,
                                         nu, eps, te_kind, fa, fm, two_zeta)
@@ -471,22 +494,8 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
                 if with_tangent:
                     tu, tv, log_growth = renormalised(tu, tv, log_growth)
 
-    state[S_U] = u
-    state[S_V] = v
-    state[S_TANGENT_U] = tu
-    state[S_TANGENT_V] = tv
-    state[S_LOG_GROWTH] = log_growth
-    clock[K_STEP] = k
-    clock[K_REGION] = region
-    float_stats[F_PEAK] = peak
-    float_stats[F_SUM_SQUARES] = sum_sq
-    float_stats[F_MIN_X] = min_x
-    float_stats[F_MAX_X] = max_x
-    int_stats[I_DRIVE_IMPACTS] = drive
-    int_stats[I_BACK_IMPACTS] = back
-    int_stats[I_SAMPLES] = n_samples
-    int_stats[I_STROBES] = n_strobes
-    int_stats[I_STEPS] = done
+    write_back(state, clock, float_stats, int_stats, u, v, tu, tv, log_growth, k, region,
+               (peak, sum_sq, min_x, max_x), (drive, back, n_samples, n_strobes, done))
     return status
 
 
