@@ -156,7 +156,11 @@ def test_a_killed_simulator_is_noticed_and_a_restarted_one_recovers(rig):
     rig.start(*sim)          # a new simulator: sequence and simulated time from the start
     assert rig.spin_until(healthy, timeout=90), rig.report()
     assert rig.verdicts[-1].header.stamp.sec < 60        # the new rig's time, not the old one's
+    # healthy may come from a status sent before the restart was counted: wait for the next
+    counted = lambda: all('restarts' in rig.status[n][2]
+                          for n in (f'analyser: {force}', f'recorder: {force}'))
+    rig.spin_until(counted, timeout=5)
     for name in (f'analyser: {force}', f'recorder: {force}'):
         level, text, values, _ = rig.status[name]
-        assert values['restarts'] == '1', (name, values)
+        assert values.get('restarts') == '1', (name, values)
         assert values.get('dropped', values.get('missed')) == '0', (name, values)

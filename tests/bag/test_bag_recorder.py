@@ -323,3 +323,4 @@ def test_a_stop_signal_leaves_out_what_is_published_after_it(tmp_path):
     assert len(sent) >= 50
     # the loop notices the signal within its 0.1 s spin timeout
     assert max(sent) <= signalled + 0.3e9, (max(sent) - signalled) / 1e9
+    assert 'messages published after the stop signal left out' in recorder.stdout()

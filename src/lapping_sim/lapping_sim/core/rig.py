@@ -258,7 +258,7 @@ class LappingRig:
 
     def _free_sample_buffer(self, columns: int) -> np.ndarray | None:
         """A pooled sample buffer of at least columns no chunk still holds, if the size
-        is poolable; the pool keeps at most POOL_SIZE buffers (the largest requested)."""
+        is poolable; the pool keeps the POOL_SIZE most recently made."""
         if columns * kernel.SAMPLE_ROWS * 8 > POOLED_SAMPLE_BYTES:
             return None
         for buffer in self._sample_pool:

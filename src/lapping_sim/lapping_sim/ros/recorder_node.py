@@ -55,6 +55,7 @@ class Recorder(Node):
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.taken = 0
         self.stopped_at = None   # ns, wall clock of the stop signal, once it came
+        self.left_out = 0        # messages published after it, taken while draining
         self.reception = Reception(self.get_name(), p['expected_topics'], p['stale_timeout'],
                                    self.now())
         self.diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
@@ -101,7 +102,8 @@ class Recorder(Node):
         now = time.time_ns()
         sent = info['source_timestamp'] or now
         if self.stopped_at is not None and sent > self.stopped_at:
-            return   # published after the stop signal: not this bag's
+            self.left_out += 1   # published after the stop signal: not this bag's
+            return
         self.bag.add(topic, data, now, sent, info.get('publication_sequence_number') or 0)
         self.reception.update(topic, data, self.now(), publisher_key(info))
         self.taken += 1
@@ -127,6 +129,9 @@ class Recorder(Node):
             self.bag.finish()
         finally:
             print('\n'.join(f'{name}: {text}' for name, _, text, _ in self.rows()), flush=True)
+            if self.left_out:
+                print(f'{self.get_name()}: {self.left_out} messages published after the stop '
+                      'signal left out', flush=True)
 
 
 def main(args=None):

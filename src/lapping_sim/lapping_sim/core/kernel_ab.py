@@ -1,0 +1,82 @@
+"""Exact kernel against the exact kernel of another commit, side by side in one run.
+
+    python -m lapping_sim.core.kernel_ab REV [--amplitude 0 10 16.5] [--seconds 0.2]
+
+Both kernels integrate the same paper-regimes rig state (settled 0.02 s), alternated
+round by round (median of --rounds), into one reused sample buffer at 100 kHz; printed
+as simulated s per wall s and their ratio (B/A above 1: this tree's kernel is faster).
+REV's core/exact.py is loaded from git beside this package, so it uses this tree's
+kernel.py helpers: a commit whose exact.py needs other ones cannot be compared.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import exact, kernel
+from .presets import load_preset
+from .rig import LappingRig
+
+SOURCE = 'src/lapping_sim/lapping_sim/core/exact.py'
+
+
+def exact_at(rev: str):
+    """core/exact.py as of git revision rev, as a module of this package."""
+    repo = Path(__file__).resolve().parents[4]
+    text = subprocess.run(['git', '-C', str(repo), 'show', f'{rev}:{SOURCE}'], check=True,
+                          capture_output=True, text=True).stdout
+    path = Path(tempfile.mkdtemp(prefix='kernel_ab_')) / 'exact_at_rev.py'
+    path.write_text(text)
+    spec = importlib.util.spec_from_file_location('lapping_sim.core._exact_at_rev', path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def compare(other, amplitude: float, seconds: float, rounds: int) -> tuple[float, float]:
+    rig = LappingRig(load_preset())
+    rig.amplitude = amplitude
+    rig.advance(rig.steps_for(0.02))
+    n, g = rig.steps_for(seconds), rig.grid
+    samples, strobes, floats, _ = kernel.new_buffers(n, 1, g.strobe_steps, 1.0 / g.steps_per_strobe)
+    counts = np.zeros(exact.N_EXACT_INT_STATS, dtype=np.int64)
+    times: dict[str, list[float]] = {'this': [], 'other': []}
+    for _ in range(rounds):
+        for name, module in (('other', other), ('this', exact)):
+            state, clock, coefficients = rig._state.copy(), rig._clock.copy(), rig._coefficients.copy()
+            start = time.perf_counter()
+            module.advance_exact(state, clock, coefficients, rig._te_code, g.strobe_steps,
+                                 g.mesh_steps, n, 1, False, samples, strobes, floats, counts)
+            times[name].append(time.perf_counter() - start)
+    return seconds / statistics.median(times['other']), seconds / statistics.median(times['this'])
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog='python -m lapping_sim.core.kernel_ab',
+                                     description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('rev', help='git revision whose core/exact.py is A')
+    parser.add_argument('--amplitude', type=float, nargs='+', default=[0.0, 10.0, 16.5])
+    parser.add_argument('--seconds', type=float, default=0.2, help='simulated per run')
+    parser.add_argument('--rounds', type=int, default=5)
+    args = parser.parse_args(argv)
+    other = exact_at(args.rev)
+    for amplitude in args.amplitude:
+        a, b = compare(other, amplitude, args.seconds, args.rounds)
+        print(f'T_a={amplitude:g} N m: A ({args.rev}) {a:.1f}, B (this tree) {b:.1f} '
+              f'simulated s per wall s, B/A {b / a:.2f}', flush=True)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
