@@ -146,6 +146,9 @@ def test_a_killed_simulator_is_noticed_and_a_restarted_one_recovers(rig):
     first_warn = min(t for t, name, level in rig.changes if name == f'analyser: {force}'
                      and level == WARN and t >= killed)
     assert first_warn - killed < STALE_TIMEOUT + 2.0
+    # the stale verdict is published before the first stale report, but on another topic,
+    # so it may be taken after it
+    rig.spin_until(lambda: rig.verdicts[-1].regime_name != 'no separation', timeout=3)
     latched = rig.verdicts[-1]
     seen = [(v.header.stamp.sec, v.header.stamp.nanosec, v.regime_name, v.evidence[:60])
             for v in rig.verdicts]

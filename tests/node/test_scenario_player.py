@@ -20,8 +20,10 @@ def test_a_late_player_plays_from_the_rigs_time_and_logs_once_when_done(ros, sta
                          '-p', 'exit_when_done:=false', namespace='/late')
     try:
         assert ros.spin_until(lambda: 'scenario done' in player.output(), 60.0), player.output()
+        # the chunks of the last step may still be on their way to this process
+        played = lambda: {3.0, 6.0} <= {m.ultrasonic_amplitude for _, m in forces}
+        assert ros.spin_until(played, 10.0), 'the schedule was not played'
         amplitudes = [m.ultrasonic_amplitude for _, m in forces]
-        assert 3.0 in amplitudes and 6.0 in amplitudes, 'the schedule was not played'
         assert amplitudes.index(6.0) > amplitudes.index(3.0)
         ros.spin_for(1.0)   # ticks go on every 20 ms: the log must not
         time.sleep(0.2)

@@ -51,7 +51,7 @@ def test_no_process_is_left_behind(run):
 
 
 def test_nothing_is_lost_and_every_message_decodes_with_mcap(run):
-    _, output = run
+    result, output = run
     sequences = {topic: [] for topic in DATA_TOPICS}
     counts = {}
     for mcap_file in sorted((output / 'bag').glob('*.mcap')):
@@ -64,6 +64,9 @@ def test_nothing_is_lost_and_every_message_decodes_with_mcap(run):
     for topic, seen in sequences.items():
         assert seen == list(range(1, len(seen) + 1)), topic    # from the first chunk, no gap
     assert len(sequences['/lapping/force']) >= 375     # 7.5 s in chunks of 2 x 10 ms
+    # the rig paused the simulator and waited: the bag ends at its last chunk
+    last = int(re.search(r'^simulator paused at .* \(chunk (\d+)\)', result.stdout, re.MULTILINE)[1])
+    assert len(sequences['/lapping/force']) == len(sequences['/lapping/deflection']) == last
     assert {'/clock', '/diagnostics', REGIME_TOPIC, '/lapping/ultrasonic_amplitude'} <= set(counts)
 
 
@@ -83,7 +86,13 @@ def test_online_and_offline_verdicts_are_the_same(run):
         for name in ('zero_one_k', 'lyapunov_exponent', 'confidence', 'peak_force'):
             a, b = getattr(m, name), getattr(verdict, name)
             assert (math.isnan(a) and math.isnan(b)) or a == b, name
-    assert matched >= len(offline) - 2     # the bag may end before the last verdict was published
+    # the rig waits for the analyser's last window before stopping; a verdict that could not
+    # keep up is skipped and counted, and the last report in the bag has the count
+    reports = [{kv.key: kv.value for kv in s.values}
+               for _, _, m in read_messages(output / 'bag', {'/diagnostics'})
+               for s in m.status if s.name == 'analyser: classification']
+    skipped = int(reports[-1]['verdicts_skipped'])
+    assert matched + skipped == len(offline), (matched, skipped, len(offline))
 
 
 def test_an_interrupted_rig_stops_every_process(tmp_path):

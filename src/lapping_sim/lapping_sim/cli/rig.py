@@ -1,6 +1,8 @@
 """lapping-rig: the whole rig, one command. Simulator, analyser, recorder and scenario player
 (or the example controller) run as separate processes; each regime the analyser publishes is
-printed as it comes; at the end the bag is analysed offline and the table and plots written.
+printed as it comes; at the end the simulator is paused, the recorder and the analyser take
+its last chunk, every process is stopped, and the bag is analysed offline and the table and
+plots written.
 """
 
 from __future__ import annotations
@@ -13,52 +15,18 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-import rclpy
-from lapping_msgs.msg import RegimeClassification
-from rclpy.executors import SingleThreadedExecutor
-
-from ..ros import qos
-from ..analysis.contact import CONTACT_NAMES
 from ..analysis.settings import REFRESH_PERIOD
 from ..core.presets import DEFAULT_PRESET, preset_names
 from ..ros.processes import LaunchError, ProcessGroup
 from ..ros.replay import BagError
+from ..ros.rig_monitor import FinishError, Monitor
 from ..ros.scenario import DEFAULT_SCENARIO, ScenarioError, load_schedule, schedule_of
 from . import analyse as offline
 
 # Data topics each need this many subscriptions (analyser, recorder) before the simulator
 # integrates: its own start gate (simulator parameter wait_for_subscribers), as under ros2 launch.
 CONSUMERS = 2
-
-
-class Monitor:
-    """The script's own node: prints the verdicts as they come."""
-
-    def __init__(self) -> None:
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node = rclpy.create_node('lapping_rig', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.verdicts: list[RegimeClassification] = []
-        self.node.create_subscription(RegimeClassification, '/lapping/regime', self.on_verdict,
-                                      qos.REGIME)
-
-    def on_verdict(self, v: RegimeClassification) -> None:
-        self.verdicts.append(v)
-        t = v.header.stamp.sec + 1e-9 * v.header.stamp.nanosec
-        print(f'  t = {t:6.2f} s  T_a = {v.ultrasonic_amplitude:5.2f} N m  {v.regime_name:<18} '
-              f'period {v.period:<2} contact {CONTACT_NAMES.get(v.contact_type, "?"):<12} '
-              f'confidence {v.confidence:.2f}', flush=True)
-
-    def spin(self, seconds: float = 0.1) -> None:
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.02)
-
-    def close(self) -> None:
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.context)
+CATCH_UP_TIMEOUT = 120.0   # wall s the recorder and the analyser get to take the last chunks
 
 
 def run(args: argparse.Namespace) -> int:
@@ -103,7 +71,12 @@ def run(args: argparse.Namespace) -> int:
             processes.start('scenario_player', 'scenario_player', '-p', f'schedule:={schedule_file}')
             finished = processes.wait('scenario_player', schedule.duration / args.real_time_factor
                                       + args.timeout, watch)
-        monitor.spin(0.5)   # the last chunks reach the recorder and the analyser
+        if finished:   # the source stops first: the bag and the analyser end where it did
+            try:
+                print(monitor.finish(CATCH_UP_TIMEOUT, watch), flush=True)
+            except FinishError as error:   # the bag holds what came; the run is not clean
+                print(f'lapping-rig: {error}', file=sys.stderr, flush=True)
+                finished = False
     finally:
         codes = processes.stop_all()
         monitor.close()

@@ -95,16 +95,24 @@ class AnalyserNode(Node):
                 f'confidence {verdict.confidence:.2f}) at t = {verdict.end_time:.3f} s')
 
     def check_stale(self):
-        stale = self.inputs.stale(self.now())
-        if stale and self.latched_is_current:
-            self.latched_is_current = False
-            verdict = stale_verdict(stale, self.inputs.stale_timeout)
-            self.get_logger().warning(verdict.evidence)
-            self.last_regime = verdict.regime   # logged above: no regime line with t = nan
-            self.publish_verdict(verdict)
+        if self.latch_stale():
             self.publish_diagnostics()
 
+    def latch_stale(self):
+        """Replace a current latched verdict by a stale one once an input is silent; True
+        if it did. Called before every report, so no stale report precedes the verdict."""
+        stale = self.inputs.stale(self.now())
+        if not (stale and self.latched_is_current):
+            return False
+        self.latched_is_current = False
+        verdict = stale_verdict(stale, self.inputs.stale_timeout)
+        self.get_logger().warning(verdict.evidence)
+        self.last_regime = verdict.regime   # logged above: no regime line with t = nan
+        self.publish_verdict(verdict)
+        return True
+
     def publish_diagnostics(self):
+        self.latch_stale()
         trim_native_heap()
         now, name = self.now(), self.get_name()
         late = {self.poincare_topic: self.stream.late}

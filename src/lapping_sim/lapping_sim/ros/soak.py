@@ -95,22 +95,15 @@ def schedule_file(path: Path, minutes: float, step_seconds: float) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
-    from diagnostic_msgs.msg import DiagnosticArray
-
-    from ..cli.rig import CONSUMERS, Monitor
+    from ..cli.rig import CATCH_UP_TIMEOUT, CONSUMERS
     from .processes import ProcessGroup
-
-    class _QuietMonitor(Monitor):
-        def on_verdict(self, verdict):   # lapping-rig's monitor, without a line per verdict
-            pass
+    from .rig_monitor import Monitor
 
     output = Path(args.output or Path('output') / datetime.now().strftime('soak_%Y%m%d_%H%M%S'))
     output.mkdir(parents=True, exist_ok=True)
     duration = schedule_file(output / 'schedule.yaml', args.minutes, args.step_seconds)
-    processes, monitor = ProcessGroup(output / 'logs'), _QuietMonitor()
-    diagnostics: dict[str, dict[str, str]] = {}
-    monitor.node.create_subscription(DiagnosticArray, '/diagnostics', lambda m: diagnostics.update(
-        {s.name: {kv.key: kv.value for kv in s.values} for s in m.status}), 10)
+    processes, monitor = ProcessGroup(output / 'logs'), Monitor(print_verdicts=False)
+    diagnostics = monitor.diagnostics
     usage: dict[str, Usage] = {}
     rtf: list[float] = []
     try:
@@ -142,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
                 line = ' '.join(f'{n}={u.rss_mb[-1]:.1f}MB/{(u.cpu_percent or [0])[-1]:.0f}%'
                                 for n, u in usage.items() if u.rss_mb)
                 print(f'  t = {now - started:6.0f} s  {line}', flush=True)
-        monitor.spin(1.0)   # the last chunks and reports arrive
+        print(monitor.finish(CATCH_UP_TIMEOUT), flush=True)   # the bag ends where the rig did
         analyser = {name: values for name, values in diagnostics.items()
                     if name.startswith('analyser: ')}
     finally:

@@ -191,6 +191,8 @@ class InputWatch:
         for topic, c in self.counters.items():
             values = {'received': c.received, 'dropped': c.missed, 'late': late.get(topic, 0),
                       'restarts': c.restarts, 'silent_s': f'{c.silent_for(now):.1f}'}
+            if c.last is not None:
+                values['last_sequence'] = c.last
             level = WARN if (c.missed or topic in stale) else OK
             text = (f'stale: silent for {stale[topic]:.1f} s (limit {self.stale_timeout:g} s)'
                     if topic in stale else 'waiting for data' if not c.received else

@@ -1,0 +1,117 @@
+"""The node of the scripts that run the whole rig (lapping-rig, the soak): it prints the
+verdicts as they come, keeps the latest /diagnostics of every node, and at the end of a
+run stops the source first, so that the bag and the analyser end where the simulator did.
+
+Stopping every process at once cuts the bag wherever the recorder happened to be: on a
+loaded machine that was seconds of simulated time before the end of the schedule. So
+`finish` pauses the simulator (its /lapping/pause service), then waits until the recorder
+and the analyser report, on /diagnostics, the simulator's last chunk and the analyser has
+classified (or counted as skipped) every window it was given.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from lapping_msgs.msg import RegimeClassification
+from rclpy.executors import SingleThreadedExecutor
+from std_srvs.srv import Trigger
+
+from . import qos
+from ..analysis.contact import CONTACT_NAMES
+
+CHUNK_TOPICS = ('/lapping/force', '/lapping/deflection')   # numbered by the simulator's sequence
+CONSUMERS = ('recorder', 'analyser')
+
+
+class FinishError(RuntimeError):
+    """The simulator could not be paused, or a consumer did not catch up in time."""
+
+
+class Monitor:
+    def __init__(self, print_verdicts: bool = True) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node('lapping_rig', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.print_verdicts = print_verdicts
+        self.verdicts: list[RegimeClassification] = []
+        self.diagnostics: dict[str, dict[str, str]] = {}   # status name -> its latest values
+        self.node.create_subscription(RegimeClassification, '/lapping/regime', self.on_verdict,
+                                      qos.REGIME)
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics,
+                                      qos.DIAGNOSTICS)
+        self.pause_client = self.node.create_client(Trigger, '/lapping/pause')
+
+    def on_verdict(self, v: RegimeClassification) -> None:
+        self.verdicts.append(v)
+        if not self.print_verdicts:
+            return
+        t = v.header.stamp.sec + 1e-9 * v.header.stamp.nanosec
+        print(f'  t = {t:6.2f} s  T_a = {v.ultrasonic_amplitude:5.2f} N m  {v.regime_name:<18} '
+              f'period {v.period:<2} contact {CONTACT_NAMES.get(v.contact_type, "?"):<12} '
+              f'confidence {v.confidence:.2f}', flush=True)
+
+    def on_diagnostics(self, message: DiagnosticArray) -> None:
+        for status in message.status:
+            self.diagnostics[status.name] = {kv.key: kv.value for kv in status.values}
+
+    def spin(self, seconds: float = 0.1) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def behind(self, last: int) -> dict[str, int]:
+        """{'<consumer>: <topic>': chunks not yet reported} for chunks 1..last, and the
+        analyser's windows neither classified nor counted as skipped, under 'analyser: windows'."""
+        lag = {}
+        for consumer in CONSUMERS:
+            for topic in CHUNK_TOPICS:
+                values = self.diagnostics.get(f'{consumer}: {topic}', {})
+                lag[f'{consumer}: {topic}'] = last - int(values.get('last_sequence', 0))
+        c = self.diagnostics.get('analyser: classification', {})
+        lag['analyser: windows'] = int(c.get('verdicts_due', 0)) - int(
+            c.get('verdicts_published', 0)) - int(c.get('verdicts_skipped', 0))
+        return {name: n for name, n in lag.items() if n > 0}
+
+    def finish(self, timeout: float, poll: Callable[[], None] = lambda: None) -> str:
+        """Pause the simulator, then wait (at most timeout s, calling poll) until the
+        recorder and the analyser have its last chunk; returns what was reached."""
+        if not self.pause_client.wait_for_service(timeout_sec=5.0):
+            raise FinishError('the simulator offers no /lapping/pause')
+        future = self.pause_client.call_async(Trigger.Request())
+        end = time.monotonic() + timeout
+        while not future.done():
+            if time.monotonic() > end:
+                raise FinishError('the simulator did not answer /lapping/pause')
+            self.executor.spin_once(timeout_sec=0.05)
+        paused = future.result().message
+        # the first report sent after the pause took effect carries the last sequence
+        self.diagnostics.pop('simulator: rig', None)
+        while self.diagnostics.get('simulator: rig', {}).get('paused') != 'True':
+            if time.monotonic() > end:
+                raise FinishError('no /diagnostics from the paused simulator')
+            self.spin(0.1)
+        last = int(self.diagnostics['simulator: rig']['sequence'])
+        reported = time.monotonic() + 5.0
+        while lag := self.behind(last):
+            now = time.monotonic()
+            if now > end:
+                raise FinishError(f'not caught up after {timeout:g} s: ' + ', '.join(
+                    f'{name} {n} behind' for name, n in sorted(lag.items())))
+            if now > reported:
+                reported = now + 5.0
+                print(f'  waiting for {", ".join(f"{k} ({n} behind)" for k, n in lag.items())}',
+                      flush=True)
+            poll()
+            self.spin(0.1)
+        self.spin(0.3)   # the last verdict reaches the recorder
+        return f'simulator {paused} (chunk {last}); recorder and analyser have every chunk'
+
+    def close(self) -> None:
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
