@@ -4,8 +4,8 @@ consecutive sequence numbers at a chosen rate, with the simulator's QoS.
     python publisher.py --rate 100 --count 300 [--forever] [--topics force,deflection,...]
 
 It waits until every data publisher has a subscriber (the recorder discovered it), then
-publishes; with --count it waits for the reliable publishers' acknowledgements and
-prints one JSON line {"published": {topic: count}} before exiting. header.stamp is
+publishes; with --count it prints 'publisher: all published', waits for the reliable
+publishers' acknowledgements and prints one JSON line {"published": {topic: count}} before exiting. header.stamp is
 the wall-clock time of publication. RegimeClassification is published once, before the
 wait, on a transient_local publisher (as the analyser latches it).
 """
@@ -104,6 +104,7 @@ def main():
             delay = start + n * period - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
+        print('publisher: all published, waiting for acknowledgements', flush=True)
         for k, pub in pubs.items():
             if TOPICS[k][2].reliability == ReliabilityPolicy.RELIABLE:
                 pub.wait_for_all_acked(rclpy.duration.Duration(seconds=10))

@@ -287,7 +287,9 @@ def test_a_stop_signal_still_writes_what_the_subscriptions_hold(tmp_path):
     try:
         assert publisher.wait_for_output('publisher: publishing', 120, stream='stdout')
         recorder.send(signal.SIGSTOP)
-        time.sleep(0.5)                      # all 80 published (and held for the recorder)
+        # all 80 published before the signal (a loaded machine may take longer than 0.16 s),
+        # and held by the reliable writer for the recorder
+        assert publisher.wait_for_output('all published', 30, stream='stdout')
         recorder.send(signal.SIGCONT)
         recorder.send(signal.SIGINT)
         rc = recorder.wait(30)
