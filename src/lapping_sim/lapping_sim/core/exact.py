@@ -65,6 +65,7 @@ MAX_DEPTH = 48                # halvings of a step before an undecided interval 
 MAX_SPLITS = 400              # halvings per segment (a budget: undecided beyond it is accepted)
 NODE_RHO = 0.05               # the most any motion turns (rad) over half a node spacing
 STACK = MAX_DEPTH + 2
+HALLEY_ACCEPT = 2e-6          # the last crossing step (of h) after which the root is taken
 
 # Counters of the work done (int_stats slots after the kernel's own).
 I_EVALUATIONS = N_INT_STATS   # evaluations at a partial length (halvings, Newton, extremes)
@@ -314,14 +315,17 @@ def _hermite_extreme(y0, s0, y1, s1, length):
 
 
 @njit(cache=True, inline='always')
-def _verdict(ga, gb, da, db, m, length, deep):
+def _verdict(ga, gb, da, db, m, m3, length, deep):
     """0: no crossing on the interval, 1: exactly one (g from > 0 to <= 0), 2: undecided.
 
     g is the distance to a boundary (> 0 inside), da, db its slopes at the ends,
-    m a bound on |g''| over the interval.
+    m, m3 bounds on |g''| and |g^(3)| over the interval.
     """
-    low_slope = 0.5 * (da + db) - 0.5 * m * length
-    high_slope = 0.5 * (da + db) + 0.5 * m * length
+    # the slope lies within m L / 2 of its mean over the interval, and within m3 L^2 / 8
+    # of the chord between its end values
+    chord = 0.125 * m3 * length * length
+    low_slope = max(0.5 * (da + db) - 0.5 * m * length, min(da, db) - chord)
+    high_slope = min(0.5 * (da + db) + 0.5 * m * length, max(da, db) + chord)
     if gb <= 0.0:
         if ga > 0.0 and (high_slope < 0.0 or deep):
             return 1
@@ -477,7 +481,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     hei = np.zeros(3)
     const = np.zeros(3)
     forced = np.zeros(3)       # sum of w^2 |H|: bound on the particular part's |x''|
-    forced4 = np.zeros(3)      # and of w^4 |H|, w^5 |H|: on its 4th and 5th derivatives
+    forced3 = np.zeros(3)      # and of w^3 |H|, w^4 |H|, w^5 |H|: on its higher derivatives
+    forced4 = np.zeros(3)
     forced5 = np.zeros(3)
     full = np.zeros((3, 6))
     for ri in range(3):
@@ -494,6 +499,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
         const[ri] = fm + curvature + (ri - 1.0)
         forced[ri] = (omega * omega * math.hypot(har[ri], hai[ri])
                       + nu * nu * math.hypot(her[ri], hei[ri]))
+        forced3[ri] = (omega ** 3 * math.hypot(har[ri], hai[ri])
+                       + nu ** 3 * math.hypot(her[ri], hei[ri]))
         forced4[ri] = (omega ** 4 * math.hypot(har[ri], hai[ri])
                        + nu ** 4 * math.hypot(her[ri], hei[ri]))
         forced5[ri] = (omega ** 5 * math.hypot(har[ri], hai[ri])
@@ -661,6 +668,13 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     else:
                         m = abs(const[ri] - two_zeta * (v - hv0))
                     m += forced[ri]
+                    # and on |x^(3)|: in contact (x'', x^(3)) of the homogeneous part is itself a
+                    # solution, whose norm only decays; in the gap x'' decays as exp(-2 zeta t)
+                    if contact:
+                        ddx = -dx - two_zeta * dv
+                        m3 = math.sqrt(ddx * ddx + (-dv - two_zeta * ddx) ** 2) + forced3[ri]
+                    else:
+                        m3 = two_zeta * (m - forced[ri]) + forced3[ri]
                     # certify [0, length] left to right; find the first crossing
                     root = -1.0
                     r_seen = 0.0     # where Newton last evaluated: x, x' and phases there
@@ -668,12 +682,12 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     boundary = 0.0
                     # the common case first: the whole segment certified at once
                     if region == 1:
-                        quick = _verdict(x - 1.0, xe - 1.0, v, ve, m, length, False)
+                        quick = _verdict(x - 1.0, xe - 1.0, v, ve, m, m3, length, False)
                     elif region == -1:
-                        quick = _verdict(-1.0 - x, -1.0 - xe, -v, -ve, m, length, False)
+                        quick = _verdict(-1.0 - x, -1.0 - xe, -v, -ve, m, m3, length, False)
                     else:
-                        quick = max(_verdict(1.0 - x, 1.0 - xe, -v, -ve, m, length, False),
-                                    _verdict(x + 1.0, xe + 1.0, v, ve, m, length, False))
+                        quick = max(_verdict(1.0 - x, 1.0 - xe, -v, -ve, m, m3, length, False),
+                                    _verdict(x + 1.0, xe + 1.0, v, ve, m, m3, length, False))
                     if quick != 0 and crossings < MAX_CROSSINGS_PER_STEP and length > 0.0:
                         splits = 0
                         top = 0
@@ -686,14 +700,14 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             span = bb - a
                             deep = depth >= MAX_DEPTH or splits >= MAX_SPLITS
                             if region == 1:
-                                verdict = _verdict(xa - 1.0, xb - 1.0, va, vb, m, span, deep)
+                                verdict = _verdict(xa - 1.0, xb - 1.0, va, vb, m, m3, span, deep)
                                 side = 1.0
                             elif region == -1:
-                                verdict = _verdict(-1.0 - xa, -1.0 - xb, -va, -vb, m, span, deep)
+                                verdict = _verdict(-1.0 - xa, -1.0 - xb, -va, -vb, m, m3, span, deep)
                                 side = -1.0
                             else:
-                                up = _verdict(1.0 - xa, 1.0 - xb, -va, -vb, m, span, deep)
-                                low = _verdict(xa + 1.0, xb + 1.0, va, vb, m, span, deep)
+                                up = _verdict(1.0 - xa, 1.0 - xb, -va, -vb, m, m3, span, deep)
+                                low = _verdict(xa + 1.0, xb + 1.0, va, vb, m, m3, span, deep)
                                 if up == 0 and low == 0:
                                     verdict = 0
                                 elif up == 1 and low == 0:
@@ -713,6 +727,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                 gb = sign * (xb - boundary)
                                 # first guess: the root of the cubic Hermite through the ends
                                 r = a + span * _hermite_root(ga, gb, sign * va * span, sign * vb * span)
+                                kappa_r = 1.0 if contact else 0.0
                                 for _it in range(60):
                                     r_seen = r
                                     xr, vr, qca, qsa, qce, qse = _state_at(
@@ -728,12 +743,22 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                     else:
                                         hi = r
                                     rate = sign * vr
-                                    rn = r - g / rate if rate != 0.0 else 0.5 * (lo + hi)
+                                    if rate != 0.0:
+                                        # Halley: x'' from the equation, no evaluation
+                                        bend = sign * (const[ri] + fa * qsa + te_force * qse
+                                                       - two_zeta * vr - kappa_r * xr)
+                                        step = -g / rate
+                                        den = 1.0 + 0.5 * bend * step / rate
+                                        if den > 0.5:
+                                            step /= den
+                                        rn = r + step
+                                    else:
+                                        rn = 0.5 * (lo + hi)
                                     if not (lo < rn < hi):
                                         rn = 0.5 * (lo + hi)
-                                    # quadratic convergence: a step below 1e-8 h leaves an
-                                    # error of order its square (x'' / x') after it
-                                    if abs(rn - r) <= 1e-8 * h or hi - lo <= 4e-16 * h:
+                                    # cubic convergence: a step below HALLEY_ACCEPT h leaves
+                                    # an error of order its cube after it
+                                    if abs(rn - r) <= HALLEY_ACCEPT * h or hi - lo <= 4e-16 * h:
                                         r = rn
                                         break
                                     r = rn
@@ -757,13 +782,15 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         t_end, x_end, v_end = length, xe, ve
                     else:
                         shift = root - r_seen
-                        if abs(shift) <= 1e-6 * h:
-                            # Newton's last step is below 1e-8 h: x' and the phases at the root
-                            # follow from the last evaluation to O(shift^2), i.e. to round-off
+                        if abs(shift) <= HALLEY_ACCEPT * h:
+                            # Halley's last step is below HALLEY_ACCEPT h: x' and the phases at
+                            # the root follow from the last evaluation to O(shift^3), round-off
                             kappa = 1.0 if contact else 0.0
                             acc = (const[ri] + fa * qsa + te_force * qse - two_zeta * vr
                                    - kappa * xr)
-                            vr += acc * shift
+                            jerk = (fa * omega * qca + te_force * nu * qce - two_zeta * acc
+                                    - kappa * vr)
+                            vr += shift * (acc + 0.5 * jerk * shift)
                             ta, tb = omega * shift, nu * shift
                             rca, rsa = (qca * (1.0 - 0.5 * ta * ta) - qsa * ta,
                                         qsa * (1.0 - 0.5 * ta * ta) + qca * ta)
