@@ -10,6 +10,7 @@ only loads the kernels (a few seconds).
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 
@@ -29,9 +30,8 @@ def warm() -> float:
 
 
 def main(argv: list[str] | None = None) -> int:
-    if argv or sys.argv[1:]:
-        print(__doc__.strip())
-        return 0 if (argv or sys.argv[1:]) in (['-h'], ['--help']) else 2
+    argparse.ArgumentParser(prog='python -m lapping_sim.core.warm', description=__doc__,
+                            formatter_class=argparse.RawDescriptionHelpFormatter).parse_args(argv)
     print(f'numba kernels ready ({warm():.1f} s)', flush=True)
     return 0
 
