@@ -131,9 +131,12 @@ def test_a_killed_simulator_is_noticed_and_a_restarted_one_recovers(rig):
     rig.start('recorder', 'recorder', f'output:={rig.tmp_path / "bag"}',
               f'stale_timeout:={STALE_TIMEOUT}')
     force = '/lapping/force'
+    # the recorder's row is OK too before its first message: it must have taken some
+    recording = lambda: int(rig.status.get(f'recorder: {force}', (0, '', {}))[2].get(
+        'received', 0)) > 0
     healthy = lambda: (rig.level('analyser: classification') == OK
                        and rig.level(f'analyser: {force}') == OK
-                       and rig.level(f'recorder: {force}') == OK
+                       and rig.level(f'recorder: {force}') == OK and recording()
                        and rig.verdicts and rig.verdicts[-1].regime_name == 'no separation')
     assert rig.spin_until(healthy, timeout=90), rig.report()
     rig.procs['simulator'].send_signal(signal.SIGKILL)
@@ -160,7 +163,7 @@ def test_a_killed_simulator_is_noticed_and_a_restarted_one_recovers(rig):
     assert rig.spin_until(healthy, timeout=90), rig.report()
     assert rig.verdicts[-1].header.stamp.sec < 60        # the new rig's time, not the old one's
     # healthy may come from a status sent before the restart was counted: wait for the next
-    counted = lambda: all('restarts' in rig.status[n][2]
+    counted = lambda: all(int(rig.status[n][2].get('restarts', 0)) > 0
                           for n in (f'analyser: {force}', f'recorder: {force}'))
     rig.spin_until(counted, timeout=5)
     for name in (f'analyser: {force}', f'recorder: {force}'):
