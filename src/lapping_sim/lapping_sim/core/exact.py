@@ -29,7 +29,7 @@ The homogeneous part only decays, which bounds |x''| over a whole piece of a
 step by its start values plus the harmonics' sum of w^2 |H|; with that bound a
 sub-interval is certified free of crossings (its lower envelope stays off the
 boundary, or x is monotone there) or to hold exactly one, else it is halved.
-A certified crossing is located to round-off by Newton on the closed form,
+A certified crossing is located to round-off by Halley on the closed form,
 from the root of the cubic Hermite through the interval's ends, safeguarded by
 bisection; the step resumes in the new region, its rest mapped by the closed
 form. The tangent vector is mapped by the same homogeneous transitions (the
@@ -68,7 +68,7 @@ STACK = MAX_DEPTH + 2
 HALLEY_ACCEPT = 2e-6          # the last crossing step (of h) after which the root is taken
 
 # Counters of the work done (int_stats slots after the kernel's own).
-I_EVALUATIONS = N_INT_STATS   # evaluations at a partial length (halvings, Newton, extremes)
+I_EVALUATIONS = N_INT_STATS   # evaluations at a partial length (halvings, Halley, extremes)
 I_CROSSINGS = N_INT_STATS + 1  # crossings located
 N_EXACT_INT_STATS = N_INT_STATS + 2
 
@@ -677,7 +677,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         m3 = two_zeta * (m - forced[ri]) + forced3[ri]
                     # certify [0, length] left to right; find the first crossing
                     root = -1.0
-                    r_seen = 0.0     # where Newton last evaluated: x, x' and phases there
+                    r_seen = 0.0     # where Halley last evaluated: x, x' and phases there
                     xr = vr = qca = qsa = qce = qse = 0.0
                     boundary = 0.0
                     # the common case first: the whole segment certified at once
@@ -719,7 +719,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             if verdict == 0:
                                 continue
                             if verdict == 1:
-                                # Newton on the closed form, safeguarded by bisection
+                                # Halley on the closed form, safeguarded by bisection
                                 boundary = side
                                 sign = 1.0 if (region == 1 or (region == 0 and side < 0.0)) else -1.0
                                 lo, hi = a, bb
