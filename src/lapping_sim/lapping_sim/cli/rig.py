@@ -26,7 +26,6 @@ from . import analyse as offline
 # Data topics each need this many subscriptions (analyser, recorder) before the simulator
 # integrates: its own start gate (simulator parameter wait_for_subscribers), as under ros2 launch.
 CONSUMERS = 2
-CATCH_UP_TIMEOUT = 120.0   # wall s the recorder and the analyser get to take the last chunks
 
 
 def run(args: argparse.Namespace) -> int:
@@ -73,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
                                       + args.timeout, watch)
         if finished:   # the source stops first: the bag and the analyser end where it did
             try:
-                print(monitor.finish(CATCH_UP_TIMEOUT, watch), flush=True)
+                print(monitor.finish(poll=watch), flush=True)
             except FinishError as error:   # the bag holds what came; the run is not clean
                 print(f'lapping-rig: {error}', file=sys.stderr, flush=True)
                 finished = False

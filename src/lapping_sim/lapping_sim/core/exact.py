@@ -660,6 +660,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         evaluations += 1
                     else:
                         xe, ve, p11, p12, p21, p22 = x, v, 1.0, 0.0, 0.0, 1.0
+                    kappa = 1.0 if contact else 0.0
                     # bound on |x''| over the segment
                     if contact:
                         dx = x - hx0 - const[ri]
@@ -670,9 +671,11 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     m += forced[ri]
                     # and on |x^(3)|: in contact (x'', x^(3)) of the homogeneous part is itself a
                     # solution, whose norm only decays; in the gap x'' decays as exp(-2 zeta t)
+                    hom2 = hom3 = 0.0   # x'' and x^(3) of the homogeneous part at the start
                     if contact:
-                        ddx = -dx - two_zeta * dv
-                        m3 = math.sqrt(ddx * ddx + (-dv - two_zeta * ddx) ** 2) + forced3[ri]
+                        hom2 = -dx - two_zeta * dv
+                        hom3 = -dv - two_zeta * hom2
+                        m3 = math.sqrt(hom2 * hom2 + hom3 * hom3) + forced3[ri]
                     else:
                         m3 = two_zeta * (m - forced[ri]) + forced3[ri]
                     # certify [0, length] left to right; find the first crossing
@@ -727,7 +730,6 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                 gb = sign * (xb - boundary)
                                 # first guess: the root of the cubic Hermite through the ends
                                 r = a + span * _hermite_root(ga, gb, sign * va * span, sign * vb * span)
-                                kappa_r = 1.0 if contact else 0.0
                                 for _it in range(60):
                                     r_seen = r
                                     xr, vr, qca, qsa, qce, qse = _state_at(
@@ -746,7 +748,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                     if rate != 0.0:
                                         # Halley: x'' from the equation, no evaluation
                                         bend = sign * (const[ri] + fa * qsa + te_force * qse
-                                                       - two_zeta * vr - kappa_r * xr)
+                                                       - two_zeta * vr - kappa * xr)
                                         step = -g / rate
                                         den = 1.0 + 0.5 * bend * step / rate
                                         if den > 0.5:
@@ -785,7 +787,6 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         if abs(shift) <= HALLEY_ACCEPT * h:
                             # Halley's last step is below HALLEY_ACCEPT h: x' and the phases at
                             # the root follow from the last evaluation to O(shift^3), round-off
-                            kappa = 1.0 if contact else 0.0
                             acc = (const[ri] + fa * qsa + te_force * qse - two_zeta * vr
                                    - kappa * xr)
                             jerk = (fa * omega * qca + te_force * nu * qce - two_zeta * acc
@@ -822,9 +823,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         m4 = m5 = 0.0
                         if need_x or top_w > peak:
                             if contact:
-                                dx = x - hx0 - const[ri]
-                                dv = v - hv0
-                                for _ in range(4):
+                                dx, dv = hom2, hom3
+                                for _ in range(2):
                                     dx, dv = dv, -dx - two_zeta * dv
                                 m4 = math.sqrt(dx * dx + dv * dv)
                                 dx, dv = dv, -dx - two_zeta * dv

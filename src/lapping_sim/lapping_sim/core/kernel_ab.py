@@ -4,7 +4,8 @@
 
 Both kernels integrate the same paper-regimes rig state (settled 0.02 s), alternated
 round by round (median of --rounds), into one reused sample buffer at 100 kHz; printed
-as simulated s per wall s and their ratio (B/A above 1: this tree's kernel is faster).
+as simulated s per wall s and their ratio (B/A above 1: this tree's kernel is faster),
+with the closed-form evaluations each did per impact (the kernels' own count).
 REV's core/exact.py is loaded from git beside this package, so it uses this tree's
 kernel.py helpers: a commit whose exact.py needs other ones cannot be compared.
 """
@@ -43,7 +44,10 @@ def exact_at(rev: str):
     return module
 
 
-def compare(other, amplitude: float, seconds: float, rounds: int) -> tuple[float, float]:
+def compare(other, amplitude: float, seconds: float,
+            rounds: int) -> tuple[float, float, float, float]:
+    """Simulated s per wall s of A (other) and B (this tree), and the closed-form
+    evaluations per impact of each (NaN without impacts)."""
     rig = LappingRig(load_preset())
     rig.amplitude = amplitude
     rig.advance(rig.steps_for(0.02))
@@ -51,6 +55,7 @@ def compare(other, amplitude: float, seconds: float, rounds: int) -> tuple[float
     samples, strobes, floats, _ = kernel.new_buffers(n, 1, g.strobe_steps, 1.0 / g.steps_per_strobe)
     counts = np.zeros(exact.N_EXACT_INT_STATS, dtype=np.int64)
     times: dict[str, list[float]] = {'this': [], 'other': []}
+    work: dict[str, float] = {}
     for _ in range(rounds):
         for name, module in (('other', other), ('this', exact)):
             state, clock, coefficients = rig._state.copy(), rig._clock.copy(), rig._coefficients.copy()
@@ -58,7 +63,10 @@ def compare(other, amplitude: float, seconds: float, rounds: int) -> tuple[float
             module.advance_exact(state, clock, coefficients, rig._te_code, g.strobe_steps,
                                  g.mesh_steps, n, 1, False, samples, strobes, floats, counts)
             times[name].append(time.perf_counter() - start)
-    return seconds / statistics.median(times['other']), seconds / statistics.median(times['this'])
+            impacts = counts[kernel.I_DRIVE_IMPACTS] + counts[kernel.I_BACK_IMPACTS]
+            work[name] = counts[exact.I_EVALUATIONS] / impacts if impacts else float('nan')
+    return (seconds / statistics.median(times['other']), seconds / statistics.median(times['this']),
+            work['other'], work['this'])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -72,9 +80,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     other = exact_at(args.rev)
     for amplitude in args.amplitude:
-        a, b = compare(other, amplitude, args.seconds, args.rounds)
+        a, b, work_a, work_b = compare(other, amplitude, args.seconds, args.rounds)
         print(f'T_a={amplitude:g} N m: A ({args.rev}) {a:.1f}, B (this tree) {b:.1f} '
-              f'simulated s per wall s, B/A {b / a:.2f}', flush=True)
+              f'simulated s per wall s, B/A {b / a:.2f}; closed-form evaluations per impact '
+              f'A {work_a:.2f}, B {work_b:.2f}', flush=True)
     return 0
 
 

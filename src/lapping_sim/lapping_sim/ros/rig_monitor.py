@@ -24,7 +24,8 @@ from . import qos
 from ..analysis.contact import CONTACT_NAMES
 
 CHUNK_TOPICS = ('/lapping/force', '/lapping/deflection')   # numbered by the simulator's sequence
-CONSUMERS = ('recorder', 'analyser')
+CONSUMER_NODES = ('recorder', 'analyser')
+CATCH_UP_TIMEOUT = 120.0   # wall s the recorder and the analyser get to take the last chunks
 
 
 class FinishError(RuntimeError):
@@ -69,7 +70,7 @@ class Monitor:
         """{'<consumer>: <topic>': chunks not yet reported} for chunks 1..last, and the
         analyser's windows neither classified nor counted as skipped, under 'analyser: windows'."""
         lag = {}
-        for consumer in CONSUMERS:
+        for consumer in CONSUMER_NODES:
             for topic in CHUNK_TOPICS:
                 values = self.diagnostics.get(f'{consumer}: {topic}', {})
                 lag[f'{consumer}: {topic}'] = last - int(values.get('last_sequence', 0))
@@ -78,7 +79,8 @@ class Monitor:
             c.get('verdicts_published', 0)) - int(c.get('verdicts_skipped', 0))
         return {name: n for name, n in lag.items() if n > 0}
 
-    def finish(self, timeout: float, poll: Callable[[], None] = lambda: None) -> str:
+    def finish(self, timeout: float = CATCH_UP_TIMEOUT,
+               poll: Callable[[], None] = lambda: None) -> str:
         """Pause the simulator, then wait (at most timeout s, calling poll) until the
         recorder and the analyser have its last chunk; returns what was reached."""
         if not self.pause_client.wait_for_service(timeout_sec=5.0):

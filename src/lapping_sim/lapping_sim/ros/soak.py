@@ -95,7 +95,7 @@ def schedule_file(path: Path, minutes: float, step_seconds: float) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..cli.rig import CATCH_UP_TIMEOUT, CONSUMERS
+    from ..cli.rig import CONSUMERS
     from .processes import ProcessGroup
     from .rig_monitor import Monitor
 
@@ -135,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
                 line = ' '.join(f'{n}={u.rss_mb[-1]:.1f}MB/{(u.cpu_percent or [0])[-1]:.0f}%'
                                 for n, u in usage.items() if u.rss_mb)
                 print(f'  t = {now - started:6.0f} s  {line}', flush=True)
-        print(monitor.finish(CATCH_UP_TIMEOUT), flush=True)   # the bag ends where the rig did
+        print(monitor.finish(), flush=True)   # the bag ends where the rig did
         analyser = {name: values for name, values in diagnostics.items()
                     if name.startswith('analyser: ')}
     finally:
