@@ -432,7 +432,20 @@ def _whole_step(rows, ri, x, v, ca, sa, ce, se):
     return xe, ve
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
+def _cycle_phase(k, cycles_per_step):
+    """kernel.cycle_phase compiled apart, without advance_exact's FMA contraction:
+    Dekker's product needs each of its roundings."""
+    return cycle_phase(k, cycles_per_step)
+
+
+@njit(cache=True)
+def _cos_sin_at(k, cycles_per_step):
+    """kernel.cos_sin_at compiled apart (see _cycle_phase)."""
+    return cos_sin_at(k, cycles_per_step)
+
+
+@njit(cache=True, nogil=True, fastmath={'contract'})
 def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mesh,
                   n_steps, decimation, with_tangent, samples, strobes, float_stats, int_stats):
     """Integrate n_steps exactly from the carried state; outputs as kernel.advance.
@@ -539,8 +552,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     region = clock[K_REGION]
 
     k_sync = k - k % RESYNC_STEPS
-    ca, sa = cos_sin_at(k_sync, cycles_a)
-    ce, se = cos_sin_at(k_sync, cycles_e)
+    ca, sa = _cos_sin_at(k_sync, cycles_a)
+    ce, se = _cos_sin_at(k_sync, cycles_e)
     for _ in range(k - k_sync):
         ca, sa = ca * rot_ca - sa * rot_sa, sa * rot_ca + ca * rot_sa
         ce, se = ce * rot_ce - se * rot_se, se * rot_ce + ce * rot_se
@@ -566,8 +579,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             break
         k1 = k + 1
         if k1 % RESYNC_STEPS == 0:
-            ca1, sa1 = cos_sin_at(k1, cycles_a)
-            ce1, se1 = cos_sin_at(k1, cycles_e)
+            ca1, sa1 = _cos_sin_at(k1, cycles_a)
+            ce1, se1 = _cos_sin_at(k1, cycles_e)
         else:
             ca1, sa1 = ca * rot_ca - sa * rot_sa, sa * rot_ca + ca * rot_sa
             ce1, se1 = ce * rot_ce - se * rot_se, se * rot_ce + ce * rot_se
@@ -578,8 +591,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             if steps_per_mesh > 0:
                 jump_at_end = k1 % steps_per_mesh == 0
             else:
-                n0, f0 = cycle_phase(k, cycles_e)
-                n1, _ = cycle_phase(k1, cycles_e)
+                n0, f0 = _cycle_phase(k, cycles_e)
+                n1, _ = _cycle_phase(k1, cycles_e)
                 if n1 > n0:
                     split = (1.0 - f0) / cycles_e * h
                     if split >= h:
