@@ -58,7 +58,7 @@ from .kernel import (K_REGION, K_STEP, N_FLOAT_STATS, N_INT_STATS, RESYNC_STEPS,
                      STATUS_NONFINITE, STATUS_OK, STROBE_ROWS, TE_PARABOLIC, TE_SINE, TWO_PI,
                      C_BACKLASH, C_EPS, C_FA, C_FM, C_FORCE_SCALE, C_MESH_CYCLES, C_NU, C_OMEGA,
                      C_STEP, C_ULTRASONIC_CYCLES, C_WN, C_ZETA, cycle_phase, cos_sin_at,
-                     record_sample, renormalised, write_back, crossed)
+                     finish_samples, record_sample, renormalised, write_back, crossed)
 
 MAX_CROSSINGS_PER_STEP = 16
 MAX_DEPTH = 48                # halvings of a step before an undecided interval is accepted
@@ -274,7 +274,7 @@ def _hermite_root(ga, gb, sa, sb):
     """Where, in (0, 1), the cubic Hermite of end values ga > 0 >= gb and end slopes sa, sb
     (per unit interval) vanishes: Newton from the chord's root, kept inside the interval."""
     s = ga / (ga - gb)
-    for _ in range(3):
+    for _ in range(2):
         s2 = s * s
         p = ga * (2.0 * s2 * s - 3.0 * s2 + 1.0) + sa * (s2 * s - 2.0 * s2 + s) + gb * (
             3.0 * s2 - 2.0 * s2 * s) + sb * (s2 * s - s2)
@@ -558,6 +558,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
         ca, sa = ca * rot_ca - sa * rot_sa, sa * rot_ca + ca * rot_sa
         ce, se = ce * rot_ce - se * rot_se, se * rot_ce + ce * rot_se
     to_sample = decimation - k % decimation
+    first_sample = k + to_sample
     to_strobe = steps_per_strobe - k % steps_per_strobe
 
     peak = 0.0
@@ -928,7 +929,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
         to_sample -= 1
         if to_sample == 0:
             to_sample = decimation
-            record_sample(samples, n_samples, k * h / w_n, x, v, w, b, w_n, force_scale)
+            record_sample(samples, n_samples, x, v, w)
             n_samples += 1
         to_strobe -= 1
         if to_strobe == 0:
@@ -942,6 +943,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
         if jump_at_end:
             v += junction_jump
 
+    finish_samples(samples, n_samples, first_sample, decimation, h, b, w_n, force_scale)
     write_back(state, clock, float_stats, int_stats, x, v, tu, tv, log_growth, k, region,
                (peak, sum_sq, min_x, max_x), (drive, back, n_samples, n_strobes, done))
     int_stats[I_EVALUATIONS] = evaluations

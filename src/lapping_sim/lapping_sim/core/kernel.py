@@ -152,15 +152,24 @@ def region_of(x: float) -> int:
 
 
 @njit(cache=True, inline='always')
-def record_sample(samples, n, time, x, x_dot, w, b, w_n, force_scale):
-    """Column n of the sample buffer (SAMPLE_ROWS): t, x, x', W and their dimensional forms."""
-    samples[0, n] = time
+def record_sample(samples, n, x, x_dot, w):
+    """Column n of the sample buffer (SAMPLE_ROWS): x, x' and W; finish_samples adds the
+    time and the dimensional forms once the loop is done."""
     samples[1, n] = x
     samples[2, n] = x_dot
     samples[3, n] = w
-    samples[4, n] = x * b
-    samples[5, n] = x_dot * b * w_n
-    samples[6, n] = w * force_scale
+
+
+@njit(cache=True, inline='always')
+def finish_samples(samples, n_samples, first_step, decimation, h, b, w_n, force_scale):
+    """Rows 0 and 4-6 of the first n_samples columns, taken every decimation steps from
+    step first_step: t (s), deflection (m), its rate (m/s), force (N). Out of the step
+    loop, where they cost a division and four stores per sample."""
+    for n in range(n_samples):
+        samples[0, n] = (first_step + n * decimation) * h / w_n
+        samples[4, n] = samples[1, n] * b
+        samples[5, n] = samples[2, n] * b * w_n
+        samples[6, n] = samples[3, n] * force_scale
 
 
 @njit(cache=True, inline='always')
@@ -367,6 +376,7 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
         ce, se = _rotate_twice(ce, se, ceh, seh)
     mesh_step = k % steps_per_mesh
     to_sample = decimation - k % decimation
+    first_sample = k + to_sample
     to_strobe = steps_per_strobe - k % steps_per_strobe if steps_per_strobe > 0 else 0
     strobe_count, _ = cycle_phase(k, strobe_cycles)
 
@@ -481,7 +491,7 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
         to_sample -= 1
         if to_sample == 0:
             to_sample = decimation
-            record_sample(samples, n_samples, k * h / w_n, x, x_dot, w, b, w_n, force_scale)
+            record_sample(samples, n_samples, x, x_dot, w)
             n_samples += 1
         if steps_per_strobe > 0:
             to_strobe -= 1
@@ -494,6 +504,7 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
                 if with_tangent:
                     tu, tv, log_growth = renormalised(tu, tv, log_growth)
 
+    finish_samples(samples, n_samples, first_sample, decimation, h, b, w_n, force_scale)
     write_back(state, clock, float_stats, int_stats, u, v, tu, tv, log_growth, k, region,
                (peak, sum_sq, min_x, max_x), (drive, back, n_samples, n_strobes, done))
     return status
