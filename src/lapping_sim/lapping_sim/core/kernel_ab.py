@@ -6,17 +6,20 @@ Both kernels integrate the same paper-regimes rig state (settled 0.02 s), altern
 round by round (median of --rounds), into one reused sample buffer at 100 kHz; printed
 as simulated s per wall s and their ratio (B/A above 1: this tree's kernel is faster),
 with the closed-form evaluations each did per impact (the kernels' own count).
-REV's core/exact.py is loaded from git beside this package, so it uses this tree's
-kernel.py helpers: a commit whose exact.py needs other ones cannot be compared.
+REV's core package is taken from git into a temporary package of its own, so its
+exact.py runs with the kernel.py helpers of REV.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import importlib.util
+import io
 import statistics
 import subprocess
 import sys
+import tarfile
 import tempfile
 import time
 from pathlib import Path
@@ -27,21 +30,24 @@ from . import exact, kernel
 from .presets import load_preset
 from .rig import LappingRig
 
-SOURCE = 'src/lapping_sim/lapping_sim/core/exact.py'
+CORE = 'src/lapping_sim/lapping_sim/core'
 
 
 def exact_at(rev: str):
-    """core/exact.py as of git revision rev, as a module of this package."""
+    """core/exact.py as of git revision rev, with the rest of that revision's core package."""
     repo = Path(__file__).resolve().parents[4]
-    text = subprocess.run(['git', '-C', str(repo), 'show', f'{rev}:{SOURCE}'], check=True,
-                          capture_output=True, text=True).stdout
-    path = Path(tempfile.mkdtemp(prefix='kernel_ab_')) / 'exact_at_rev.py'
-    path.write_text(text)
-    spec = importlib.util.spec_from_file_location('lapping_sim.core._exact_at_rev', path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
+    archive = subprocess.run(['git', '-C', str(repo), 'archive', rev, CORE], check=True,
+                             capture_output=True).stdout
+    root = Path(tempfile.mkdtemp(prefix='kernel_ab_'))
+    with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+        tar.extractall(root, filter='data')
+    name = 'lapping_sim.core._at_rev'
+    spec = importlib.util.spec_from_file_location(name, root / CORE / '__init__.py',
+                                                  submodule_search_locations=[str(root / CORE)])
+    package = importlib.util.module_from_spec(spec)
+    sys.modules[name] = package
+    spec.loader.exec_module(package)
+    return importlib.import_module(name + '.exact')
 
 
 def compare(other, amplitude: float, seconds: float,
