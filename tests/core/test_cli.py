@@ -1,5 +1,7 @@
 """The lapping-sim command, run as an installed executable."""
 
+import re
+import statistics
 import subprocess
 
 import numpy as np
@@ -54,17 +56,21 @@ def test_every_subcommand_has_help():
 
 
 def test_bench_ends_with_a_machine_readable_line():
-    result = lapping_sim('bench', '--rounds', '1')
+    result = lapping_sim('bench', '--rounds', '3')
     figures = dict(item.split('=') for item in result.stdout.strip().splitlines()[-1].split())
     assert set(figures) == {'kernel_ns_per_step', 'scipy_ns_per_step', 'ratio',
                             'sim_seconds_per_wall_second', 'exact_sim_seconds_per_wall_second',
                             'speedup'}
     assert float(figures['ratio']) == pytest.approx(
         float(figures['scipy_ns_per_step']) / float(figures['kernel_ns_per_step']), rel=1e-3)
+    # the speed-up is the median of the rounds' ratios, the speeds the medians of the rounds'
+    rounds = [tuple(map(float, m)) for m in re.findall(
+        r'round \d/3: rk4 ([\d.]+) and exact ([\d.]+)', result.stderr)]
+    assert len(rounds) == 3
     assert float(figures['speedup']) == pytest.approx(
-        float(figures['exact_sim_seconds_per_wall_second'])
-        / float(figures['sim_seconds_per_wall_second']), rel=1e-3)
-    assert 'round 1/1: rk4' in result.stderr
+        statistics.median(exact / rk4 for rk4, exact in rounds), rel=5e-3)
+    assert float(figures['sim_seconds_per_wall_second']) == pytest.approx(
+        statistics.median(rk4 for rk4, _ in rounds), rel=5e-3)
 
 
 def test_sweep_writes_diagram_and_data_with_regimes_from_the_data(tmp_path):

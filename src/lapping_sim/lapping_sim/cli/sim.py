@@ -73,8 +73,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     print(f'T_a={args.amplitude:g} N m ({args.preset}), samples at 100 kHz: rk4 '
           f'{figures["sim_seconds_per_wall_second"]:.2f}, exact '
           f'{figures["exact_sim_seconds_per_wall_second"]:.2f} simulated s per wall s, '
-          f'speedup {figures["speedup"]:.1f}x; rk4 kernel {figures["kernel_ns_per_step"]:.1f} '
-          f'ns/step against scipy RK45 {figures["scipy_ns_per_step"]:.0f} ns/step, '
+          f'speedup {figures["speedup"]:.1f}x (median of the rounds\' ratios); rk4 kernel '
+          f'{figures["kernel_ns_per_step"]:.1f} ns/step against scipy RK45 {figures["scipy_ns_per_step"]:.0f} ns/step, '
           f'ratio {figures["ratio"]:.0f}')
     print(' '.join(f'{k}={v:.4g}' for k, v in figures.items()))
     return 0
@@ -247,7 +247,8 @@ def build_parser() -> argparse.ArgumentParser:
                                    'against scipy solve_ivp RK45, alternating in one run.')
     p.add_argument('--preset', default=DEFAULT_PRESET, choices=preset_names())
     p.add_argument('--amplitude', type=float, default=10.0, help='T_a, N m (default 10: impacting)')
-    p.add_argument('--rounds', type=int, default=3, help='alternating rounds (default 3)')
+    p.add_argument('--rounds', type=int, default=7,
+                   help='alternating rounds (default 7); the speed-up is the median of their ratios')
     p.set_defaults(func=cmd_bench)
     return parser
 

@@ -68,12 +68,14 @@ def scipy_ns_per_step(params: RigParameters, amplitude: float, seconds: float) -
     return (time.perf_counter() - start) / (len(solution.t) - 1) * 1e9
 
 
-def run(params: RigParameters, amplitude: float = 10.0, rounds: int = 3,
+def run(params: RigParameters, amplitude: float = 10.0, rounds: int = 7,
         write: Callable[[str], None] = print, seconds: float = 0.5) -> dict[str, float]:
     """Alternate the methods round by round (the machine is noisy) and report medians.
 
     rk4 and exact: simulated s per wall s with samples kept at the default publishing
     rate (100 kHz), in 0.1 s chunks; the RK4 ns per step (no samples) against scipy RK45.
+    The speed-up is the median of the rounds' own ratios, each taken from two runs a
+    moment apart, so that a machine whose speed drifts between rounds moves it less.
     """
     rk4_params, exact_params = params.replace(integrator='rk4'), params.replace(integrator='exact')
     rk4_steps = max(1, round(seconds / LappingRig(rk4_params).grid.step_seconds / 5))
@@ -90,4 +92,5 @@ def run(params: RigParameters, amplitude: float = 10.0, rounds: int = 3,
     rk4, exact = statistics.median(rk4_runs), statistics.median(exact_runs)
     return {'kernel_ns_per_step': kernel_ns, 'scipy_ns_per_step': scipy_ns,
             'ratio': scipy_ns / kernel_ns, 'sim_seconds_per_wall_second': rk4,
-            'exact_sim_seconds_per_wall_second': exact, 'speedup': exact / rk4}
+            'exact_sim_seconds_per_wall_second': exact,
+            'speedup': statistics.median(e / r for e, r in zip(exact_runs, rk4_runs))}
