@@ -341,6 +341,26 @@ def _verdict(ga, gb, da, db, m, m3, length, deep):
 
 
 @njit(cache=True, inline='always')
+def _region_verdict(region, xa, xb, va, vb, m, m3, length, deep):
+    """_verdict for the boundaries of a region over an interval of x from xa to xb (slopes
+    va, vb): 0 no crossing, 1 exactly one, 2 undecided; and the boundary (+1 or -1) that
+    one crossing is of."""
+    if region == 1:
+        return _verdict(xa - 1.0, xb - 1.0, va, vb, m, m3, length, deep), 1.0
+    if region == -1:
+        return _verdict(-1.0 - xa, -1.0 - xb, -va, -vb, m, m3, length, deep), -1.0
+    up = _verdict(1.0 - xa, 1.0 - xb, -va, -vb, m, m3, length, deep)
+    low = _verdict(xa + 1.0, xb + 1.0, va, vb, m, m3, length, deep)
+    if up == 0 and low == 0:
+        return 0, 0.0
+    if up == 1 and low == 0:
+        return 1, 1.0
+    if low == 1 and up == 0:
+        return 1, -1.0
+    return 2, 0.0
+
+
+@njit(cache=True, inline='always')
 def _segment_extremes(need_x, need_w, w0, w1, at_step_end, ends, region, h, segment, phases,
                       max_x, min_x, peak, nodes, nodes_per_length):
     """The running extremes updated by the interior extremum of x (need_x) and of |W|
@@ -698,41 +718,26 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     xr = vr = qca = qsa = qce = qse = 0.0
                     boundary = 0.0
                     # the common case first: the whole segment certified at once
-                    if region == 1:
-                        quick = _verdict(x - 1.0, xe - 1.0, v, ve, m, m3, length, False)
-                    elif region == -1:
-                        quick = _verdict(-1.0 - x, -1.0 - xe, -v, -ve, m, m3, length, False)
-                    else:
-                        quick = max(_verdict(1.0 - x, 1.0 - xe, -v, -ve, m, m3, length, False),
-                                    _verdict(x + 1.0, xe + 1.0, v, ve, m, m3, length, False))
+                    quick, quick_side = _region_verdict(region, x, xe, v, ve, m, m3, length,
+                                                        False)
                     if quick != 0 and crossings < MAX_CROSSINGS_PER_STEP and length > 0.0:
                         splits = 0
                         top = 0
                         st_a[0], st_b[0], st_xa[0], st_va[0] = 0.0, length, x, v
                         st_xb[0], st_vb[0], st_d[0] = xe, ve, 0
+                        whole_segment = True
                         while top >= 0:
                             a, bb = st_a[top], st_b[top]
                             xa, va, xb, vb, depth = st_xa[top], st_va[top], st_xb[top], st_vb[top], st_d[top]
                             top -= 1
                             span = bb - a
-                            deep = depth >= MAX_DEPTH or splits >= MAX_SPLITS
-                            if region == 1:
-                                verdict = _verdict(xa - 1.0, xb - 1.0, va, vb, m, m3, span, deep)
-                                side = 1.0
-                            elif region == -1:
-                                verdict = _verdict(-1.0 - xa, -1.0 - xb, -va, -vb, m, m3, span, deep)
-                                side = -1.0
+                            if whole_segment:   # its verdict is the quick one
+                                verdict, side = quick, quick_side
+                                whole_segment = False
                             else:
-                                up = _verdict(1.0 - xa, 1.0 - xb, -va, -vb, m, m3, span, deep)
-                                low = _verdict(xa + 1.0, xb + 1.0, va, vb, m, m3, span, deep)
-                                if up == 0 and low == 0:
-                                    verdict = 0
-                                elif up == 1 and low == 0:
-                                    verdict, side = 1, 1.0
-                                elif low == 1 and up == 0:
-                                    verdict, side = 1, -1.0
-                                else:
-                                    verdict = 2
+                                deep = depth >= MAX_DEPTH or splits >= MAX_SPLITS
+                                verdict, side = _region_verdict(region, xa, xb, va, vb, m, m3,
+                                                                span, deep)
                             if verdict == 0:
                                 continue
                             if verdict == 1:
