@@ -24,6 +24,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from . import exact, kernel
@@ -33,12 +34,13 @@ from .rig import LappingRig
 CORE = 'src/lapping_sim/lapping_sim/core'
 
 
-def exact_at(rev: str):
-    """core/exact.py as of git revision rev, with the rest of that revision's core package."""
+def exact_at(rev: str, root: Path):
+    """core/exact.py as of git revision rev, with the rest of that revision's core package,
+    unpacked under root; its numba cache goes there too, so that it goes with root (its
+    path is new in every run: a cache beside this tree's would only pile up)."""
     repo = Path(__file__).resolve().parents[4]
     archive = subprocess.run(['git', '-C', str(repo), 'archive', rev, CORE], check=True,
                              capture_output=True).stdout
-    root = Path(tempfile.mkdtemp(prefix='kernel_ab_'))
     with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
         tar.extractall(root, filter='data')
     name = 'lapping_sim.core._at_rev'
@@ -47,7 +49,12 @@ def exact_at(rev: str):
     package = importlib.util.module_from_spec(spec)
     sys.modules[name] = package
     spec.loader.exec_module(package)
-    return importlib.import_module(name + '.exact')
+    cache_dir = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = str(root / 'numba_cache')   # read as the kernels are declared
+    try:
+        return importlib.import_module(name + '.exact')
+    finally:
+        numba.config.CACHE_DIR = cache_dir
 
 
 def compare(other, amplitude: float, seconds: float,
@@ -84,12 +91,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--seconds', type=float, default=0.2, help='simulated per run')
     parser.add_argument('--rounds', type=int, default=5)
     args = parser.parse_args(argv)
-    other = exact_at(args.rev)
-    for amplitude in args.amplitude:
-        a, b, work_a, work_b = compare(other, amplitude, args.seconds, args.rounds)
-        print(f'T_a={amplitude:g} N m: A ({args.rev}) {a:.1f}, B (this tree) {b:.1f} '
-              f'simulated s per wall s, B/A {b / a:.2f}; closed-form evaluations per impact '
-              f'A {work_a:.2f}, B {work_b:.2f}', flush=True)
+    with tempfile.TemporaryDirectory(prefix='kernel_ab_') as root:
+        other = exact_at(args.rev, Path(root))
+        for amplitude in args.amplitude:
+            a, b, work_a, work_b = compare(other, amplitude, args.seconds, args.rounds)
+            print(f'T_a={amplitude:g} N m: A ({args.rev}) {a:.1f}, B (this tree) {b:.1f} '
+                  f'simulated s per wall s, B/A {b / a:.2f}; closed-form evaluations per '
+                  f'impact A {work_a:.2f}, B {work_b:.2f}', flush=True)
     return 0
 
 
