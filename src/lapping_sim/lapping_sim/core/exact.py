@@ -43,7 +43,9 @@ from the equation), the value taken from the cubic at the last point. The sum
 of W^2 (RMS) is taken at step ends.
 
 Conventions as kernel.advance: flat arrays, status codes, no exceptions; the
-state slots S_U, S_V hold x and x' here (not u = x + eps).
+state slots S_U, S_V hold x and x' here (not u = x + eps). advance_exact is compiled
+with FMA contraction (a product and a sum rounded once: fewer instructions, no less
+accurate); the phases' exact product (kernel.cycle_phase) is compiled apart without it.
 """
 
 from __future__ import annotations
