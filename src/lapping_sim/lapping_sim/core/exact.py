@@ -72,7 +72,9 @@ HALLEY_ACCEPT = 2e-6          # the last crossing step (of h) after which the ro
 # Counters of the work done (int_stats slots after the kernel's own).
 I_EVALUATIONS = N_INT_STATS   # evaluations at a partial length (halvings, Halley, extremes)
 I_CROSSINGS = N_INT_STATS + 1  # crossings located
-N_EXACT_INT_STATS = N_INT_STATS + 2
+I_SLOW_STEPS = N_INT_STATS + 2  # steps off the fast path
+I_SEARCHES = N_INT_STATS + 3   # segments whose interior extremum (of x, of W) was searched
+N_EXACT_INT_STATS = N_INT_STATS + 4
 
 
 @njit(cache=True, inline='always')
@@ -475,8 +477,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     Strobes fall on steps (every steps_per_strobe); tooth-pair junctions of a
     parabolic TE fall on steps when steps_per_mesh > 0, else wherever the mesh
     phase (coefficients[C_MESH_CYCLES] per step) completes a cycle.
-    int_stats also counts partial evaluations and crossings (I_EVALUATIONS,
-    I_CROSSINGS), the kernel's work beyond whole steps.
+    int_stats also counts the kernel's work beyond whole steps: partial evaluations,
+    crossings, steps off the fast path and extremum searches (I_EVALUATIONS,
+    I_CROSSINGS, I_SLOW_STEPS, I_SEARCHES).
     """
     for i in range(N_FLOAT_STATS):
         float_stats[i] = 0.0
@@ -593,6 +596,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     n_strobes = 0
     evaluations = 0
     located = 0
+    slow_steps = 0
+    searches = 0
     status = STATUS_OK
     done = 0
 
@@ -652,6 +657,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                           rows[ri, 1, 0] * tu + rows[ri, 1, 1] * tv)
             x, v = xe, ve
         else:
+            slow_steps += 1
             # pieces of the step: [0, split] and, after a junction inside, [split, h]
             piece_start = 0.0
             pca, psa, pce, pse = ca, sa, ce, se
@@ -886,6 +892,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             else:
                                 need_w = w0 * region > 0.0
                         if need_x or need_w:
+                            searches += 1
                             max_x, min_x, peak, n_evaluated = _segment_extremes(
                                 need_x, need_w, w0, w1, at_step_end, (x, v, x_end, v_end, t_end),
                                 region, h, (contact, zeta, damped, const[ri], x - hx0, v - hv0,
@@ -955,4 +962,6 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                (peak, sum_sq, min_x, max_x), (drive, back, n_samples, n_strobes, done))
     int_stats[I_EVALUATIONS] = evaluations
     int_stats[I_CROSSINGS] = located
+    int_stats[I_SLOW_STEPS] = slow_steps
+    int_stats[I_SEARCHES] = searches
     return status

@@ -5,7 +5,9 @@
 Both kernels integrate the same paper-regimes rig state (settled 0.02 s), alternated
 round by round (median of --rounds), into one reused sample buffer at 100 kHz; printed
 as simulated s per wall s and their ratio (B/A above 1: this tree's kernel is faster),
-with the closed-form evaluations each did per impact (the kernels' own count).
+with the closed-form evaluations each did per impact (the kernels' own count), and per
+step of this tree's kernel the share of steps off the fast path, the crossings and the
+segments whose interior extremum it searched.
 REV's core package is taken from git into a temporary package of its own, so its
 exact.py runs with the kernel.py helpers of REV.
 """
@@ -58,9 +60,10 @@ def exact_at(rev: str, root: Path):
 
 
 def compare(other, amplitude: float, seconds: float,
-            rounds: int) -> tuple[float, float, float, float]:
-    """Simulated s per wall s of A (other) and B (this tree), and the closed-form
-    evaluations per impact of each (NaN without impacts)."""
+            rounds: int) -> tuple[float, float, float, float, tuple[float, float, float]]:
+    """Simulated s per wall s of A (other) and B (this tree), the closed-form evaluations
+    per impact of each (NaN without impacts), and B's work per step: the share of steps
+    off the fast path, crossings, extremum searches."""
     rig = LappingRig(load_preset())
     rig.amplitude = amplitude
     rig.advance(rig.steps_for(0.02))
@@ -78,8 +81,10 @@ def compare(other, amplitude: float, seconds: float,
             times[name].append(time.perf_counter() - start)
             impacts = counts[kernel.I_DRIVE_IMPACTS] + counts[kernel.I_BACK_IMPACTS]
             work[name] = counts[exact.I_EVALUATIONS] / impacts if impacts else float('nan')
+    per_step = (counts[exact.I_SLOW_STEPS] / n, counts[exact.I_CROSSINGS] / n,
+                counts[exact.I_SEARCHES] / n)      # B ran last
     return (seconds / statistics.median(times['other']), seconds / statistics.median(times['this']),
-            work['other'], work['this'])
+            work['other'], work['this'], per_step)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -94,10 +99,13 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix='kernel_ab_') as root:
         other = exact_at(args.rev, Path(root))
         for amplitude in args.amplitude:
-            a, b, work_a, work_b = compare(other, amplitude, args.seconds, args.rounds)
+            a, b, work_a, work_b, (slow, crossings, searches) = compare(
+                other, amplitude, args.seconds, args.rounds)
             print(f'T_a={amplitude:g} N m: A ({args.rev}) {a:.1f}, B (this tree) {b:.1f} '
                   f'simulated s per wall s, B/A {b / a:.2f}; closed-form evaluations per '
                   f'impact A {work_a:.2f}, B {work_b:.2f}', flush=True)
+            print(f'  B per step: {100 * slow:.1f} % off the fast path, {crossings:.3f} '
+                  f'crossings, {searches:.3f} extremum searches', flush=True)
     return 0
 
 
