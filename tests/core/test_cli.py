@@ -3,6 +3,7 @@
 import re
 import statistics
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -88,7 +89,6 @@ def test_sweep_writes_diagram_and_data_with_regimes_from_the_data(tmp_path):
 
 def test_warm_loads_every_kernel_from_the_cache_setup_filled():
     """launch_scripts/setup ran it: a second run only loads (a cold compile takes ~80 s)."""
-    import sys
     run = lambda *args: subprocess.run([sys.executable, '-m', 'lapping_sim.core.warm', *args],
                                        text=True, capture_output=True, timeout=300)
     result = run()
