@@ -23,13 +23,14 @@ CHUNK_SIZES = [1, 6, 997, 4572, 3, 4000]
 
 @pytest.mark.parametrize('integrator', ['exact', 'rk4'])
 @pytest.mark.parametrize('amplitude, changes', [
-    (10.0, {}), (16.5, {}), (16.5, {'te_kind': 'parabolic', 'te_amplitude': 10e-6}),
+    (0.0, {}), (0.0, {'te_kind': 'parabolic', 'te_amplitude': 10e-6}), (10.0, {}), (16.5, {}), (16.5, {'te_kind': 'parabolic', 'te_amplitude': 10e-6}),
     (16.5, {'mesh_frequency': 656.3}), (16.5, {'poincare_section': 'ultrasonic'}),
     (16.5, {'mesh_frequency': 656.3, 'te_kind': 'parabolic', 'te_amplitude': 10e-6,
             'poincare_section': 'ultrasonic'})])
 def test_chunking_never_changes_the_trajectory(regimes, amplitude, changes, integrator):
     """Bit for bit, even in chaos, where any round-off difference would grow; also with
-    no common period (656.3 Hz) and with strobes or junctions off the step grid."""
+    no common period (656.3 Hz), with strobes or junctions off the step grid, and in a
+    settled contact (0 N m: the exact kernel's runs of whole steps cut by chunks)."""
     params = regimes.replace(integrator=integrator, **changes)
     scale = 1 if integrator == 'rk4' else 15      # the exact step is 30 RK4 steps: keep the counts of strobes
     sizes = [max(1, n // scale) for n in CHUNK_SIZES]

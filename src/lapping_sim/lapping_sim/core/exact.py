@@ -22,7 +22,13 @@ chunking changes nothing, bit for bit.
 
 Most steps take a fast path: whole, both ends off the boundary by more than the
 dip the bound below allows, and x' and W' keeping their signs (no interior
-extremum to take). The choice depends on the state alone.
+extremum to take). A contact is settled once the homogeneous part's (x, x') norm,
+which only decays, is within the margin by which the constant force less the
+harmonics' amplitudes keeps x off the boundary: it then holds for the rest of the
+call, the fast path needs no bound, and a run of such steps goes on in
+_settled_run, a small function whose values stay in registers. Either way a step
+maps the state by the same arithmetic (hence no FMA contraction, below), so
+where a choice falls changes nothing.
 
 Crossings: a step whose ends lie in one region may still leave it (grazing).
 The homogeneous part only decays, which bounds |x''| over a whole piece of a
@@ -43,9 +49,9 @@ from the equation), the value taken from the cubic at the last point. The sum
 of W^2 (RMS) is taken at step ends.
 
 Conventions as kernel.advance: flat arrays, status codes, no exceptions; the
-state slots S_U, S_V hold x and x' here (not u = x + eps). advance_exact is compiled
-with FMA contraction (a product and a sum rounded once: fewer instructions, no less
-accurate); the phases' exact product (kernel.cycle_phase) is compiled apart without it.
+state slots S_U, S_V hold x and x' here (not u = x + eps). No FMA contraction: one
+expression at two places in the code (a fast and a slow step, a run and the loop) must
+round alike, or chunking would change the trajectory in the last bit.
 """
 
 from __future__ import annotations
@@ -68,6 +74,8 @@ MAX_SPLITS = 400              # halvings per segment (a budget: undecided beyond
 NODE_RHO = 0.05               # the most any motion turns (rad) over half a node spacing
 STACK = MAX_DEPTH + 2
 HALLEY_ACCEPT = 2e-6          # the last crossing step (of h) after which the root is taken
+SETTLED_SLACK = 1e-9          # round-off allowance of the settled-contact certificate
+NO_REGION = 2
 
 # Counters of the work done (int_stats slots after the kernel's own).
 I_EVALUATIONS = N_INT_STATS   # evaluations at a partial length (halvings, Halley, extremes)
@@ -456,20 +464,86 @@ def _whole_step(rows, ri, x, v, ca, sa, ce, se):
     return xe, ve
 
 
-@njit(cache=True)
-def _cycle_phase(k, cycles_per_step):
-    """kernel.cycle_phase compiled apart, without advance_exact's FMA contraction:
-    Dekker's product needs each of its roundings."""
-    return cycle_phase(k, cycles_per_step)
+@njit(cache=True, inline='always')
+def _contact_w_rate(c, x, v, sa, se, fa, te_force, two_zeta):
+    """W' = 2 zeta x'' + x' in contact (x'' from the equation, constant force c), at phases
+    whose ultrasonic and mesh sines are sa, se."""
+    return two_zeta * (c + fa * sa + te_force * se - two_zeta * v - x) + v
 
 
-@njit(cache=True)
-def _cos_sin_at(k, cycles_per_step):
-    """kernel.cos_sin_at compiled apart (see _cycle_phase)."""
-    return cos_sin_at(k, cycles_per_step)
+@njit(cache=True, nogil=True)
+def _settled_run(samples, strobes, rows, limit, floats, ints, region, with_tangent, const, fixed,
+                 every, parabolic):
+    """Whole steps on from advance_exact's carried state in a settled contact (certified to
+    hold for the rest of the call), at most limit of them, up to the first that could hold
+    an extremum of x or W that counts (x' or W' changes sign) or a tooth-pair junction;
+    their ends recorded as advance_exact records them.
+
+    A function of its own so that its few values stay in registers: in advance_exact's loop,
+    beside the slow step's many, they are spilled to memory, and a step there costs about
+    twice as much. Returns the steps taken and the carried floats and ints (as passed);
+    W' at the next step's start is in the floats.
+    """
+    x, v, tu, tv, log_growth, w_rate, peak, sum_sq, min_x, max_x, ca, sa, ce, se = floats
+    k, to_sample, n_samples, to_strobe, n_strobes = ints
+    decimation, steps_per_strobe, steps_per_mesh = every
+    two_zeta, fa, te_force = fixed[0], fixed[1], fixed[2]
+    rot_ca, rot_sa, rot_ce, rot_se = fixed[3], fixed[4], fixed[5], fixed[6]
+    cycles_a, cycles_e, h, w_n = fixed[7], fixed[8], fixed[9], fixed[10]
+    ri = region + 1
+    ran = 0
+    while ran < limit:
+        k1 = k + 1
+        if parabolic and (steps_per_mesh == 0 or k1 % steps_per_mesh == 0):
+            break     # a junction may fall in this step: advance_exact takes it
+        if k1 % RESYNC_STEPS == 0:
+            ca1, sa1 = cos_sin_at(k1, cycles_a)
+            ce1, se1 = cos_sin_at(k1, cycles_e)
+        else:
+            ca1, sa1 = ca * rot_ca - sa * rot_sa, sa * rot_ca + ca * rot_sa
+            ce1, se1 = ce * rot_ce - se * rot_se, se * rot_ce + ce * rot_se
+        # the same helpers as advance_exact's fast step: the same numbers, bit for bit
+        xe, ve = _whole_step(rows, ri, x, v, ca, sa, ce, se)
+        if not ((v > 0.0 and ve > 0.0) or (v < 0.0 and ve < 0.0)):
+            break
+        w_rate_end = _contact_w_rate(const, xe, ve, sa1, se1, fa, te_force, two_zeta)
+        if w_rate * region > 0.0 > w_rate_end * region:
+            break
+        w_rate = w_rate_end
+        if with_tangent:
+            tu, tv = (rows[ri, 0, 0] * tu + rows[ri, 0, 1] * tv,
+                      rows[ri, 1, 0] * tu + rows[ri, 1, 1] * tv)
+        x, v = xe, ve
+        k = k1
+        ca, sa, ce, se = ca1, sa1, ce1, se1
+        ran += 1
+        # the step's end, as advance_exact records it
+        w = two_zeta * v + (x - region)    # as advance_exact takes it in contact
+        peak = max(peak, abs(w))
+        sum_sq += w * w
+        min_x = min(min_x, x)
+        max_x = max(max_x, x)
+        to_sample -= 1
+        if to_sample == 0:
+            to_sample = decimation
+            samples[1, n_samples] = x
+            samples[2, n_samples] = v
+            samples[3, n_samples] = w
+            n_samples += 1
+        to_strobe -= 1
+        if to_strobe == 0:
+            to_strobe = steps_per_strobe
+            strobes[0, n_strobes] = k * h / w_n
+            strobes[1, n_strobes] = x
+            strobes[2, n_strobes] = v
+            n_strobes += 1
+            if with_tangent:
+                tu, tv, log_growth = renormalised(tu, tv, log_growth)
+    return (ran, (x, v, tu, tv, log_growth, w_rate, peak, sum_sq, min_x, max_x, ca, sa, ce, se),
+            (k, to_sample, n_samples, to_strobe, n_strobes))
 
 
-@njit(cache=True, nogil=True, fastmath={'contract'})
+@njit(cache=True, nogil=True)
 def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mesh,
                   n_steps, decimation, with_tangent, samples, strobes, float_stats, int_stats):
     """Integrate n_steps exactly from the carried state; outputs as kernel.advance.
@@ -523,6 +597,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     forced4 = np.zeros(3)
     forced5 = np.zeros(3)
     full = np.zeros((3, 6))
+    settled = np.full(3, -1.0)   # a contact's margin off its boundary, for the homogeneous part
     for ri in range(3):
         kappa = 0.0 if ri == 1 else 1.0
         re, im = kappa - omega * omega, two_zeta * omega
@@ -543,6 +618,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                        + nu ** 4 * math.hypot(her[ri], hei[ri]))
         forced5[ri] = (omega ** 5 * math.hypot(har[ri], hai[ri])
                        + nu ** 5 * math.hypot(her[ri], hei[ri]))
+        if ri != 1:
+            settled[ri] = ((ri - 1.0) * const[ri] - 1.0 - math.hypot(har[ri], hai[ri])
+                           - math.hypot(her[ri], hei[ri]) - SETTLED_SLACK)
         t = _transition(ri != 1, h, zeta, damped)
         for j in range(6):
             full[ri, j] = t[j]
@@ -577,8 +655,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     region = clock[K_REGION]
 
     k_sync = k - k % RESYNC_STEPS
-    ca, sa = _cos_sin_at(k_sync, cycles_a)
-    ce, se = _cos_sin_at(k_sync, cycles_e)
+    ca, sa = cos_sin_at(k_sync, cycles_a)
+    ce, se = cos_sin_at(k_sync, cycles_e)
     for _ in range(k - k_sync):
         ca, sa = ca * rot_ca - sa * rot_sa, sa * rot_ca + ca * rot_sa
         ce, se = ce * rot_ce - se * rot_se, se * rot_ce + ce * rot_se
@@ -600,15 +678,18 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     searches = 0
     status = STATUS_OK
     done = 0
+    settled_in = NO_REGION     # the contact certified to hold for the rest of the call
+    rate_known = False         # w_rate holds W' at the step start
+    w_rate = w_rate_end = 0.0
 
-    for _ in range(n_steps):
+    while done < n_steps:
         if not (abs(x) < 1e150 and abs(v) < 1e150):
             status = STATUS_NONFINITE
             break
         k1 = k + 1
         if k1 % RESYNC_STEPS == 0:
-            ca1, sa1 = _cos_sin_at(k1, cycles_a)
-            ce1, se1 = _cos_sin_at(k1, cycles_e)
+            ca1, sa1 = cos_sin_at(k1, cycles_a)
+            ce1, se1 = cos_sin_at(k1, cycles_e)
         else:
             ca1, sa1 = ca * rot_ca - sa * rot_sa, sa * rot_ca + ca * rot_sa
             ce1, se1 = ce * rot_ce - se * rot_se, se * rot_ce + ce * rot_se
@@ -619,8 +700,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             if steps_per_mesh > 0:
                 jump_at_end = k1 % steps_per_mesh == 0
             else:
-                n0, f0 = _cycle_phase(k, cycles_e)
-                n1, _ = _cycle_phase(k1, cycles_e)
+                n0, f0 = cycle_phase(k, cycles_e)
+                n1, _ = cycle_phase(k1, cycles_e)
                 if n1 > n0:
                     split = (1.0 - f0) / cycles_e * h
                     if split >= h:
@@ -628,30 +709,45 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     elif split <= 0.0:
                         split = 0.0
 
-        # The common step first: whole, certified to stay in its region (both ends off the
-        # boundary by more than the dip a bound on |x''| allows; squared, no sqrt), and with
-        # no extremum of x or W inside that could count (x' and W' keep their signs). The
-        # choice depends on the state alone, so chunking still changes nothing.
+        # The common step first: whole, certified to stay in its region (a settled contact,
+        # or both ends off the boundary by more than the dip a bound on |x''| allows;
+        # squared, no sqrt), and with no extremum of x or W inside that could count (x' and
+        # W' keep their signs). A slow step maps a whole step by the same arithmetic, so
+        # where the choice falls (it may depend on the certificate carried) changes nothing.
         fast = False
         if split >= h:
             ri = region + 1
             xe, ve = _whole_step(rows, ri, x, v, ca, sa, ce, se)
             if (v > 0.0 and ve > 0.0) or (v < 0.0 and ve < 0.0):
-                hv0 = omega * (har[ri] * ca - hai[ri] * sa) + nu * (her[ri] * ce - hei[ri] * se)
                 if region != 0:
-                    hx0 = har[ri] * sa + hai[ri] * ca + her[ri] * se + hei[ri] * ce
-                    dx = x - hx0 - const[ri]
-                    dv = v - hv0
-                    q = (min(region * x, region * xe) - 1.0) * inverse_curve - forced[ri]
-                    if q > 0.0 and q * q > gain_squared * (dx * dx + dv * dv):
-                        w0 = two_zeta * (const[ri] + fa * sa + te_force * se - two_zeta * v - x) + v
-                        w1 = two_zeta * (const[ri] + fa * sa1 + te_force * se1 - two_zeta * ve
-                                         - xe) + ve
-                        fast = not (w0 * region > 0.0 > w1 * region)
+                    stays = settled_in == region
+                    if not stays:
+                        hv0 = omega * (har[ri] * ca - hai[ri] * sa) + nu * (her[ri] * ce - hei[ri] * se)
+                        hx0 = har[ri] * sa + hai[ri] * ca + her[ri] * se + hei[ri] * ce
+                        dx = x - hx0 - const[ri]
+                        dv = v - hv0
+                        norm = dx * dx + dv * dv
+                        # the homogeneous part's (x, x') norm only decays: within the margin,
+                        # the contact holds for the rest of the call
+                        if settled[ri] > 0.0 and settled[ri] * settled[ri] > norm:
+                            settled_in = region
+                            stays = True
+                        else:
+                            q = (min(region * x, region * xe) - 1.0) * inverse_curve - forced[ri]
+                            stays = q > 0.0 and q * q > gain_squared * norm
+                    if stays:
+                        if not rate_known:
+                            w_rate = _contact_w_rate(const[ri], x, v, sa, se, fa, te_force, two_zeta)
+                        w_rate_end = _contact_w_rate(const[ri], xe, ve, sa1, se1, fa, te_force,
+                                                     two_zeta)
+                        fast = not (w_rate * region > 0.0 > w_rate_end * region)
                 else:
+                    hv0 = omega * (har[ri] * ca - hai[ri] * sa) + nu * (her[ri] * ce - hei[ri] * se)
                     m = abs(const[ri] - two_zeta * (v - hv0)) + forced[ri]
                     fast = 1.0 - max(abs(x), abs(xe)) > m * curve_per_bound
+        rate_known = fast and region != 0   # W' at the step end is the next one's start
         if fast:
+            w_rate = w_rate_end
             if with_tangent:
                 tu, tv = (rows[ri, 0, 0] * tu + rows[ri, 0, 1] * tv,
                           rows[ri, 1, 0] * tu + rows[ri, 1, 1] * tv)
@@ -668,6 +764,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     if split >= h:
                         break
                     v += junction_jump
+                    settled_in = NO_REGION
                     pca, psa, pce, pse = _phases_on(split, ca, sa, ce, se, omega, nu, nodes,
                                                     nodes_per_length)
                     piece_start = split
@@ -836,12 +933,12 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         slack = 0.125 * m * t_end * t_end
                         top_x = max(x, x_end) + slack
                         low_x = min(x, x_end) - slack
-                        fast = max(abs(v), abs(v_end)) + 0.5 * m * t_end
+                        speed = max(abs(v), abs(v_end)) + 0.5 * m * t_end
                         top_w = 0.0
                         if region == 1:
-                            top_w = top_x - 1.0 + two_zeta * fast
+                            top_w = top_x - 1.0 + two_zeta * speed
                         elif region == -1:
-                            top_w = -1.0 - low_x + two_zeta * fast
+                            top_w = -1.0 - low_x + two_zeta * speed
                         need_x = (top_x > max_x and v > 0.0 > v_end) or (low_x < min_x and v < 0.0 < v_end)
                         # tighter: the cubic Hermite through the ends, within its remainder
                         # (bounds on the 4th and 5th derivatives: in contact each derivative
@@ -918,6 +1015,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     piece_start += root
                     whole = False
                     region, drive, back = crossed(region, boundary, drive, back)
+            if crossings > 0:
+                settled_in = NO_REGION
             # round-off at a tangency may leave x just outside: the region follows x
             if region == 0 and x > 1.0:
                 region = 1
@@ -956,6 +1055,20 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                 tu, tv, log_growth = renormalised(tu, tv, log_growth)
         if jump_at_end:
             v += junction_jump
+            settled_in = NO_REGION
+            rate_known = False
+        if fast and settled_in == region and done < n_steps:
+            # a settled contact: the rest of the run in a function of its own (_settled_run)
+            ran, floats, ints = _settled_run(
+                samples, strobes, rows, n_steps - done,
+                (x, v, tu, tv, log_growth, w_rate, peak, sum_sq, min_x, max_x, ca, sa, ce, se),
+                (k, to_sample, n_samples, to_strobe, n_strobes), region, with_tangent,
+                const[ri], (two_zeta, fa, te_force, rot_ca, rot_sa, rot_ce, rot_se, cycles_a,
+                            cycles_e, h, w_n), (decimation, steps_per_strobe, steps_per_mesh),
+                parabolic)
+            x, v, tu, tv, log_growth, w_rate, peak, sum_sq, min_x, max_x, ca, sa, ce, se = floats
+            k, to_sample, n_samples, to_strobe, n_strobes = ints
+            done += ran
 
     finish_samples(samples, n_samples, first_sample, decimation, h, b, w_n, force_scale)
     write_back(state, clock, float_stats, int_stats, x, v, tu, tv, log_growth, k, region,
