@@ -17,8 +17,8 @@ constant (anchored at the step start, through expm1 in the gap, whose roots are
 phases' cos and sin, 1). Partial lengths need no exp, sin or cos: transitions
 and rotations are tabled at nodes spaced over a step, and the rest (within half
 a spacing, where no motion turns by more than NODE_RHO) comes from short
-series. Harmonic phases come from the step index alone (kernel.RESYNC_STEPS), so
-chunking changes nothing, bit for bit.
+series. Harmonic phases come from the step index alone (exact every
+RESYNC_EXACT_STEPS, rotated in between), so chunking changes nothing, bit for bit.
 
 Most steps take a fast path: whole, both ends off the boundary by more than the
 dip the bound below allows, and x' and W' keeping their signs (no interior
@@ -61,7 +61,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .kernel import (K_REGION, K_STEP, N_FLOAT_STATS, N_INT_STATS, RESYNC_STEPS, S_LOG_GROWTH,
+from .kernel import (K_REGION, K_STEP, N_FLOAT_STATS, N_INT_STATS, S_LOG_GROWTH,
                      S_TANGENT_U, S_TANGENT_V, S_U, S_V, SAMPLE_ROWS, STATUS_BAD_ARGUMENT,
                      STATUS_NONFINITE, STATUS_OK, STROBE_ROWS, TE_PARABOLIC, TE_SINE, TWO_PI,
                      C_BACKLASH, C_EPS, C_FA, C_FM, C_FORCE_SCALE, C_MESH_CYCLES, C_NU, C_OMEGA,
@@ -76,6 +76,11 @@ STACK = MAX_DEPTH + 2
 HALLEY_ACCEPT = 2e-6          # the last crossing step (of h) after which the root is taken
 SETTLED_SLACK = 1e-9          # round-off allowance of the settled-contact certificate
 NO_REGION = 2
+# Phases are computed exactly (Dekker's product and two sincos) every
+# RESYNC_EXACT_STEPS steps and rotated in between; the rotations drift by about 5e-15 over
+# 128 (measured), far inside the kernel's 1e-12. Every 32 steps (kernel.RESYNC_STEPS, the
+# RK4 kernel's, whose steps are 30 times shorter) the sincos took 7 % of a quiet step.
+RESYNC_EXACT_STEPS = 128
 
 # Counters of the work done (int_stats slots after the kernel's own).
 I_EVALUATIONS = N_INT_STATS   # evaluations at a partial length (halvings, Halley, extremes)
@@ -496,7 +501,7 @@ def _settled_run(samples, strobes, rows, limit, floats, ints, region, with_tange
         k1 = k + 1
         if parabolic and (steps_per_mesh == 0 or k1 % steps_per_mesh == 0):
             break     # a junction may fall in this step: advance_exact takes it
-        if k1 % RESYNC_STEPS == 0:
+        if k1 % RESYNC_EXACT_STEPS == 0:
             ca1, sa1 = cos_sin_at(k1, cycles_a)
             ce1, se1 = cos_sin_at(k1, cycles_e)
         else:
@@ -654,7 +659,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     k = clock[K_STEP]
     region = clock[K_REGION]
 
-    k_sync = k - k % RESYNC_STEPS
+    k_sync = k - k % RESYNC_EXACT_STEPS
     ca, sa = cos_sin_at(k_sync, cycles_a)
     ce, se = cos_sin_at(k_sync, cycles_e)
     for _ in range(k - k_sync):
@@ -687,7 +692,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             status = STATUS_NONFINITE
             break
         k1 = k + 1
-        if k1 % RESYNC_STEPS == 0:
+        if k1 % RESYNC_EXACT_STEPS == 0:
             ca1, sa1 = cos_sin_at(k1, cycles_a)
             ce1, se1 = cos_sin_at(k1, cycles_e)
         else:
