@@ -66,7 +66,7 @@ from .kernel import (K_REGION, K_STEP, N_FLOAT_STATS, N_INT_STATS, S_LOG_GROWTH,
                      STATUS_NONFINITE, STATUS_OK, STROBE_ROWS, TE_PARABOLIC, TE_SINE, TWO_PI,
                      C_BACKLASH, C_EPS, C_FA, C_FM, C_FORCE_SCALE, C_MESH_CYCLES, C_NU, C_OMEGA,
                      C_STEP, C_ULTRASONIC_CYCLES, C_WN, C_ZETA, cycle_phase, cos_sin_at,
-                     finish_samples, record_sample, renormalised, write_back, crossed)
+                     finish_samples, record_sample, record_strobe, renormalised, write_back, crossed)
 
 MAX_CROSSINGS_PER_STEP = 16
 MAX_DEPTH = 48                # halvings of a step before an undecided interval is accepted
@@ -470,6 +470,20 @@ def _whole_step(rows, ri, x, v, ca, sa, ce, se):
 
 
 @njit(cache=True, inline='always')
+def _phases_at(k, ca, sa, ce, se, rotation, cycles_a, cycles_e):
+    """The phases' cos and sin at step k from those at k - 1: exact every
+    RESYNC_EXACT_STEPS, else rotated by one step (rotation: its cos and sin for each). One
+    place for this arithmetic, so that every caller rounds alike."""
+    if k % RESYNC_EXACT_STEPS == 0:
+        ca, sa = cos_sin_at(k, cycles_a)
+        ce, se = cos_sin_at(k, cycles_e)
+        return ca, sa, ce, se
+    rot_ca, rot_sa, rot_ce, rot_se = rotation
+    return (ca * rot_ca - sa * rot_sa, sa * rot_ca + ca * rot_sa,
+            ce * rot_ce - se * rot_se, se * rot_ce + ce * rot_se)
+
+
+@njit(cache=True, inline='always')
 def _contact_w_rate(c, x, v, sa, se, fa, te_force, two_zeta):
     """W' = 2 zeta x'' + x' in contact (x'' from the equation, constant force c), at phases
     whose ultrasonic and mesh sines are sa, se."""
@@ -493,7 +507,7 @@ def _settled_run(samples, strobes, rows, limit, floats, ints, region, with_tange
     k, to_sample, n_samples, to_strobe, n_strobes = ints
     decimation, steps_per_strobe, steps_per_mesh = every
     two_zeta, fa, te_force = fixed[0], fixed[1], fixed[2]
-    rot_ca, rot_sa, rot_ce, rot_se = fixed[3], fixed[4], fixed[5], fixed[6]
+    rotation = (fixed[3], fixed[4], fixed[5], fixed[6])
     cycles_a, cycles_e, h, w_n = fixed[7], fixed[8], fixed[9], fixed[10]
     ri = region + 1
     ran = 0
@@ -501,12 +515,7 @@ def _settled_run(samples, strobes, rows, limit, floats, ints, region, with_tange
         k1 = k + 1
         if parabolic and (steps_per_mesh == 0 or k1 % steps_per_mesh == 0):
             break     # a junction may fall in this step: advance_exact takes it
-        if k1 % RESYNC_EXACT_STEPS == 0:
-            ca1, sa1 = cos_sin_at(k1, cycles_a)
-            ce1, se1 = cos_sin_at(k1, cycles_e)
-        else:
-            ca1, sa1 = ca * rot_ca - sa * rot_sa, sa * rot_ca + ca * rot_sa
-            ce1, se1 = ce * rot_ce - se * rot_se, se * rot_ce + ce * rot_se
+        ca1, sa1, ce1, se1 = _phases_at(k1, ca, sa, ce, se, rotation, cycles_a, cycles_e)
         # the same helpers as advance_exact's fast step: the same numbers, bit for bit
         xe, ve = _whole_step(rows, ri, x, v, ca, sa, ce, se)
         if not ((v > 0.0 and ve > 0.0) or (v < 0.0 and ve < 0.0)):
@@ -531,16 +540,12 @@ def _settled_run(samples, strobes, rows, limit, floats, ints, region, with_tange
         to_sample -= 1
         if to_sample == 0:
             to_sample = decimation
-            samples[1, n_samples] = x
-            samples[2, n_samples] = v
-            samples[3, n_samples] = w
+            record_sample(samples, n_samples, x, v, w)
             n_samples += 1
         to_strobe -= 1
         if to_strobe == 0:
             to_strobe = steps_per_strobe
-            strobes[0, n_strobes] = k * h / w_n
-            strobes[1, n_strobes] = x
-            strobes[2, n_strobes] = v
+            record_strobe(strobes, n_strobes, k * h / w_n, x, v)
             n_strobes += 1
             if with_tangent:
                 tu, tv, log_growth = renormalised(tu, tv, log_growth)
@@ -662,9 +667,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     k_sync = k - k % RESYNC_EXACT_STEPS
     ca, sa = cos_sin_at(k_sync, cycles_a)
     ce, se = cos_sin_at(k_sync, cycles_e)
-    for _ in range(k - k_sync):
-        ca, sa = ca * rot_ca - sa * rot_sa, sa * rot_ca + ca * rot_sa
-        ce, se = ce * rot_ce - se * rot_se, se * rot_ce + ce * rot_se
+    rotation = (rot_ca, rot_sa, rot_ce, rot_se)
+    for j in range(k_sync + 1, k + 1):
+        ca, sa, ce, se = _phases_at(j, ca, sa, ce, se, rotation, cycles_a, cycles_e)
     to_sample = decimation - k % decimation
     first_sample = k + to_sample
     to_strobe = steps_per_strobe - k % steps_per_strobe
@@ -692,12 +697,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             status = STATUS_NONFINITE
             break
         k1 = k + 1
-        if k1 % RESYNC_EXACT_STEPS == 0:
-            ca1, sa1 = cos_sin_at(k1, cycles_a)
-            ce1, se1 = cos_sin_at(k1, cycles_e)
-        else:
-            ca1, sa1 = ca * rot_ca - sa * rot_sa, sa * rot_ca + ca * rot_sa
-            ce1, se1 = ce * rot_ce - se * rot_se, se * rot_ce + ce * rot_se
+        ca1, sa1, ce1, se1 = _phases_at(k1, ca, sa, ce, se, rotation, cycles_a, cycles_e)
         # a parabolic TE's junction: at the step end, or inside the step (a split)
         split = h
         jump_at_end = False
@@ -1052,9 +1052,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
         to_strobe -= 1
         if to_strobe == 0:
             to_strobe = steps_per_strobe
-            strobes[0, n_strobes] = k * h / w_n
-            strobes[1, n_strobes] = x
-            strobes[2, n_strobes] = v
+            record_strobe(strobes, n_strobes, k * h / w_n, x, v)
             n_strobes += 1
             if with_tangent:
                 tu, tv, log_growth = renormalised(tu, tv, log_growth)

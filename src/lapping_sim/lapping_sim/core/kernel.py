@@ -161,6 +161,14 @@ def record_sample(samples, n, x, x_dot, w):
 
 
 @njit(cache=True, inline='always')
+def record_strobe(strobes, n, t, x, x_dot):
+    """Column n of the strobe buffer (STROBE_ROWS): t (s), x and x'."""
+    strobes[0, n] = t
+    strobes[1, n] = x
+    strobes[2, n] = x_dot
+
+
+@njit(cache=True, inline='always')
 def finish_samples(samples, n_samples, first_step, decimation, h, b, w_n, force_scale):
     """Rows 0 and 4-6 of the first n_samples columns, taken every decimation steps from
     step first_step: t (s), deflection (m), its rate (m/s), force (N). Out of the step
@@ -457,9 +465,8 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
                 ui = w00 * u_start + w10 * v_start + w01 * un + w11 * vn
                 vi = w00 * v_start + w10 * a0 + w01 * vn + w11 * a1
                 _, ei, di = _forcing_at(t * h, c, s, ce, se, p0, omega, nu, eps, te_kind)
-                strobes[0, n_strobes] = next_count / strobe_cycles * h / w_n
-                strobes[1, n_strobes] = ui - ei
-                strobes[2, n_strobes] = vi - di
+                record_strobe(strobes, n_strobes, next_count / strobe_cycles * h / w_n, ui - ei,
+                              vi - di)
                 n_strobes += 1
                 if with_tangent:
                     tu, tv, log_growth = renormalised(tu, tv, log_growth)
@@ -497,9 +504,7 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
             to_strobe -= 1
             if to_strobe == 0:
                 to_strobe = steps_per_strobe
-                strobes[0, n_strobes] = k * h / w_n
-                strobes[1, n_strobes] = x
-                strobes[2, n_strobes] = x_dot
+                record_strobe(strobes, n_strobes, k * h / w_n, x, x_dot)
                 n_strobes += 1
                 if with_tangent:
                     tu, tv, log_growth = renormalised(tu, tv, log_growth)
