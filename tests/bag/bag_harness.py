@@ -10,6 +10,7 @@ suites running at the same time) cannot interfere: 200..232, a range the node te
 Fast DDS's port mapping allows.
 """
 
+import ctypes
 import glob
 import json
 import os
@@ -95,6 +96,39 @@ class Proc:
                 return text in (self.stderr() if stream == 'stderr' else self.stdout())
             time.sleep(0.05)
         return False
+
+
+class FrozenMainThread:
+    """Holds a process's main thread in a ptrace stop while its other threads (the DDS
+    middleware's) run on: messages reach its subscription queues, and are acknowledged to
+    their writers, but its executor takes none. SIGSTOP cannot do this, since it stops every
+    thread, and a transport may then drop what arrives, for the writer to resend only at its
+    next heartbeat (3 s in Fast DDS). A process-directed signal sent meanwhile goes to a
+    running thread (the kernel skips stopped ones), so it is pending when the main thread
+    is released."""
+
+    PTRACE_DETACH, PTRACE_SEIZE, PTRACE_INTERRUPT = 17, 0x4206, 0x4207
+    WALL = 0x40000000
+
+    def __init__(self, pid):
+        self.pid = pid
+        self.libc = ctypes.CDLL(None, use_errno=True)
+        self.libc.ptrace.argtypes = [ctypes.c_long, ctypes.c_long, ctypes.c_void_p,
+                                     ctypes.c_void_p]
+
+    def _ptrace(self, request, data=None):
+        if self.libc.ptrace(request, self.pid, None, data) != 0:
+            raise OSError(ctypes.get_errno(), f'ptrace({request:#x}, {self.pid})')
+
+    def __enter__(self):
+        self._ptrace(self.PTRACE_SEIZE)
+        self._ptrace(self.PTRACE_INTERRUPT)
+        _, status = os.waitpid(self.pid, self.WALL)
+        assert os.WIFSTOPPED(status), f'main thread of {self.pid} not stopped: {status:#x}'
+        return self
+
+    def __exit__(self, *exc):
+        self._ptrace(self.PTRACE_DETACH)
 
 
 def start_recorder(tmp_path, output, *params, name='recorder', preexec_fn=None):

@@ -5,8 +5,8 @@ consecutive sequence numbers at a chosen rate, with the simulator's QoS.
 
 It waits until every data publisher has a subscriber (the recorder discovered it), then
 publishes; with --count it prints 'publisher: all published', waits for the reliable
-publishers' acknowledgements and prints one JSON line {"published": {topic: count}}
-before exiting. header.stamp is the wall-clock time of publication. RegimeClassification
+publishers' acknowledgements (for at most 10 s) and prints one JSON line
+{"published": {topic: count}, "acknowledged": whether all were} before exiting. header.stamp is the wall-clock time of publication. RegimeClassification
 is published once, before the wait, on a transient_local publisher (as the analyser
 latches it).
 """
@@ -14,6 +14,7 @@ latches it).
 import argparse
 import json
 import math
+import os
 import sys
 import time
 
@@ -75,6 +76,8 @@ def main():
     parser.add_argument('--topics', default='force,deflection,poincare,clock,regime')
     parser.add_argument('--frame-id', default='lapping_rig')
     parser.add_argument('--wait-timeout', type=float, default=60.0)
+    parser.add_argument('--go-file', help='once subscribed, print "publisher: ready" and '
+                        'publish only when this file exists')
     args = parser.parse_args()
 
     rclpy.init()
@@ -90,6 +93,10 @@ def main():
             return 2
         time.sleep(0.05)
     time.sleep(0.5)   # let the subscriber side finish matching too
+    if args.go_file:
+        print('publisher: ready', flush=True)
+        while not os.path.exists(args.go_file):
+            time.sleep(0.01)
     print('publisher: publishing', flush=True)
 
     counts = {TOPICS[k][0]: (1 if k == 'regime' else 0) for k in kinds}
@@ -106,12 +113,12 @@ def main():
             if delay > 0:
                 time.sleep(delay)
         print('publisher: all published, waiting for acknowledgements', flush=True)
-        for k, pub in pubs.items():
-            if TOPICS[k][2].reliability == ReliabilityPolicy.RELIABLE:
-                pub.wait_for_all_acked(rclpy.duration.Duration(seconds=10))
+        acknowledged = all([pub.wait_for_all_acked(rclpy.duration.Duration(seconds=10))
+                            for k, pub in pubs.items()
+                            if TOPICS[k][2].reliability == ReliabilityPolicy.RELIABLE])
     except KeyboardInterrupt:
-        pass
-    print(json.dumps({'published': counts}), flush=True)
+        acknowledged = False
+    print(json.dumps({'published': counts, 'acknowledged': acknowledged}), flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
     return 0

@@ -15,8 +15,8 @@ from mcap.reader import make_reader
 from lapping_sim.bag.reader import read_summary
 from lapping_sim.bag.schema import ament_prefixes
 
-from bag_harness import (DATA_TOPICS, published_counts, read_mcap, read_rosbags, sequences,
-                         start_publisher, start_recorder, wait_until)
+from bag_harness import (DATA_TOPICS, FrozenMainThread, published_counts, read_mcap,
+                         read_rosbags, sequences, start_publisher, start_recorder, wait_until)
 from ros_run import find_executable
 
 ALL = 'force,deflection,poincare,clock,regime,amplitude'
@@ -277,29 +277,33 @@ def test_the_rig_type_is_recorded_whoever_publishes_first(tmp_path):
 
 
 def test_a_stop_signal_still_writes_what_the_subscriptions_hold(tmp_path):
-    """SIGINT with a backlog: the recorder is stopped (SIGSTOP) while 80 messages are
-    published to it, then continued and interrupted at once. What DDS had delivered to its
-    subscription queues is taken before the bag is finished."""
+    """SIGINT with a backlog: the recorder's executor is held (its main thread frozen) while
+    80 messages are published and acknowledged, i.e. in its subscription queue; SIGINT comes
+    before it is released. Every message is then taken after the signal, and written."""
     bag_dir = str(tmp_path / 'bag')
     recorder = start_recorder(tmp_path, bag_dir)
+    go_file = tmp_path / 'go'
     publisher = start_publisher(tmp_path, '--rate', '500', '--count', '80', '--samples', '10',
-                                '--topics', 'force')
+                                '--topics', 'force', '--go-file', str(go_file))
     try:
-        assert publisher.wait_for_output('publisher: publishing', 120, stream='stdout')
-        recorder.send(signal.SIGSTOP)
-        # all 80 published before the signal (a loaded machine may take longer than 0.16 s),
-        # and held by the reliable writer for the recorder
-        assert publisher.wait_for_output('all published', 30, stream='stdout')
-        recorder.send(signal.SIGCONT)
-        recorder.send(signal.SIGINT)
+        assert publisher.wait_for_output('publisher: ready', 120, stream='stdout')
+        with FrozenMainThread(recorder.pid):
+            go_file.touch()
+            # the publisher exits once the recorder's reader has acknowledged all 80
+            assert publisher.wait(60) == 0, publisher.stderr()
+            signalled = time.time_ns()
+            os.kill(recorder.pid, signal.SIGINT)
         rc = recorder.wait(30)
-        assert publisher.wait(30) == 0, publisher.stderr()
     finally:
-        recorder.send(signal.SIGCONT)
         publisher.close()
         recorder.close()
     assert rc == 0, recorder.stderr()
-    assert sequences(read_rosbags(bag_dir)[0]['/lapping/force']) == list(range(1, 81))
+    assert published_counts(publisher) == {'/lapping/force': 80}
+    assert json.loads(publisher.stdout().splitlines()[-1])['acknowledged'], publisher.stdout()
+    messages = read_rosbags(bag_dir)[0]['/lapping/force']
+    assert sequences(messages) == list(range(1, 81))
+    # published before the signal, taken after it: the drain's, not the loop's
+    assert min(log_time for log_time, _ in messages) > signalled
     assert 'recorder: /lapping/force: received 80, missed 0' in recorder.stdout()
 
 

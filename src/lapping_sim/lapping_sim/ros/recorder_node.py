@@ -13,8 +13,9 @@ Parameters (--ros-args -p NAME:=VALUE):
 Topics are subscribed once published (on the rig's own topics: publishers of the rig's type
 only), with their QoS, and written as received. Gaps, restarts, silence and ignored
 publishers go to /diagnostics (1 Hz) and stdout at exit. SIGINT or SIGTERM finish the bag
-once what was published before them and is still queued is written (at most 2 s);
-`lapping-bag recover` repairs the bag of a killed recorder.
+once what was published before them and is still queued is written (at most 2 s; a
+message the transport dropped, which its writer resends at its next heartbeat, 3 s in Fast
+DDS, is not waited for); `lapping-bag recover` repairs the bag of a killed recorder.
 """
 
 import functools
