@@ -1,9 +1,12 @@
 """main() of every node: --help before rclpy starts, init, spin, clean shutdown."""
 
 import argparse
+import contextlib
 import gc
+import os
 import signal
 import sys
+import threading
 
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
@@ -20,6 +23,27 @@ CONFIGURATION_ERRORS = (ParameterError, PresetError, ScenarioError, AnalysisErro
                         InvalidParameterValueException, InvalidParameterTypeException)
 # Longest wait of the executor, s: how soon a signal is acted upon.
 SPIN_TIMEOUT = 0.1
+# Longest wait for the middleware's teardown, s, once the node's own work is closed. Fast
+# DDS's has hung here twice, both times in a recorder SIGSTOPped and continued before SIGINT.
+TEARDOWN_SECONDS = 10.0
+
+
+@contextlib.contextmanager
+def exit_if_stuck(seconds, code, message):
+    """Run the body; if it has not ended after seconds, print message and exit the process
+    with code at once (os._exit: a hung thread cannot be joined, nor interrupted)."""
+    def give_up():
+        print(message, file=sys.stderr, flush=True)
+        sys.stdout.flush()
+        os._exit(code)
+
+    timer = threading.Timer(seconds, give_up)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
 
 
 def run(node_class, prog, description, args=None, failures=()):
@@ -42,6 +66,7 @@ def run(node_class, prog, description, args=None, failures=()):
         signal.signal(signum, lambda *_: stop.append(True))
     name = prog.split()[-1]
     node = failure = None
+    code = 0
     try:
         node = node_class()
         # Start-up objects (numba, rclpy, numpy) would make every full garbage collection
@@ -57,7 +82,8 @@ def run(node_class, prog, description, args=None, failures=()):
         pass
     except CONFIGURATION_ERRORS as error:
         print(f'{name}: {error}', file=sys.stderr)
-        return 2
+        code = 2
+        return code
     except failures as error:
         failure = error
     finally:
@@ -67,8 +93,13 @@ def run(node_class, prog, description, args=None, failures=()):
                     node.close()
             except failures as error:
                 failure = failure or error
-            node.destroy_node()
-        rclpy.try_shutdown()
+        # the node's work is done: a middleware that hangs in its teardown loses nothing
+        with exit_if_stuck(TEARDOWN_SECONDS, code or (0 if failure is None else 1),
+                           f'{name}: the middleware did not shut down within '
+                           f'{TEARDOWN_SECONDS:g} s; exiting without it'):
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
     if failure is not None:
         print(f'{name}: error: {failure}', file=sys.stderr, flush=True)
         return 1
