@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from lapping_sim.core import kernel
+from lapping_sim.core import exact, kernel
 from lapping_sim.core.errors import ParameterError
 from lapping_sim.core.rig import LappingRig
 
@@ -47,6 +47,27 @@ def test_chunking_never_changes_the_trajectory(regimes, amplitude, changes, inte
     assert sum(c.back_side_impacts for c in chunks) == single.back_side_impacts
     assert max(c.peak_force for c in chunks) == single.peak_force
     assert len(pieces['strobe_x']) >= 3
+
+
+@pytest.mark.parametrize('with_tangent', [False, True])
+def test_a_quiet_rig_runs_on_the_exact_kernels_settled_path(regimes, with_tangent):
+    """At 0 N m the contact never separates: once certified settled, nearly every step is
+    taken in _settled_run (its speed is the exact kernel's at 0 N m, which only benchmarks
+    would otherwise notice lost), and only turns of x and W leave it (measured: 97.4 %
+    settled, 1.3 % slow)."""
+    rig = LappingRig(regimes.replace(integrator='exact'))
+    rig.advance(rig.steps_for(0.05))
+    n, g = rig.steps_for(0.1), rig.grid
+    samples, strobes, floats, _ = kernel.new_buffers(n, 1, g.strobe_steps, 1.0 / g.steps_per_strobe)
+    counts = np.zeros(exact.N_EXACT_INT_STATS, dtype=np.int64)
+    status = exact.advance_exact(rig._state, rig._clock, rig._coefficients, rig._te_code,
+                                 g.strobe_steps, g.mesh_steps, n, 1, with_tangent, samples,
+                                 strobes, floats, counts)
+    assert status == kernel.STATUS_OK
+    assert counts[kernel.I_STEPS] == n
+    assert counts[exact.I_SETTLED_STEPS] > 0.95 * n
+    assert counts[exact.I_SLOW_STEPS] < 0.03 * n
+    assert counts[exact.I_CROSSINGS] == 0
 
 
 def test_a_pooled_sample_buffer_is_reused_only_once_no_chunk_holds_it(regimes):

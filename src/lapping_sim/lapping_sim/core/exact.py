@@ -87,7 +87,8 @@ I_EVALUATIONS = N_INT_STATS   # evaluations at a partial length (halvings, Halle
 I_CROSSINGS = N_INT_STATS + 1  # crossings located
 I_SLOW_STEPS = N_INT_STATS + 2  # steps off the fast path
 I_SEARCHES = N_INT_STATS + 3   # segments whose interior extremum (of x, of W) was searched
-N_EXACT_INT_STATS = N_INT_STATS + 4
+I_SETTLED_STEPS = N_INT_STATS + 4  # steps taken in _settled_run
+N_EXACT_INT_STATS = N_INT_STATS + 5
 
 
 @njit(cache=True, inline='always')
@@ -563,7 +564,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     phase (coefficients[C_MESH_CYCLES] per step) completes a cycle.
     int_stats also counts the kernel's work beyond whole steps: partial evaluations,
     crossings, steps off the fast path and extremum searches (I_EVALUATIONS,
-    I_CROSSINGS, I_SLOW_STEPS, I_SEARCHES).
+    I_CROSSINGS, I_SLOW_STEPS, I_SEARCHES), and the steps taken in settled runs
+    (I_SETTLED_STEPS).
     """
     for i in range(N_FLOAT_STATS):
         float_stats[i] = 0.0
@@ -686,6 +688,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     located = 0
     slow_steps = 0
     searches = 0
+    settled_steps = 0
     status = STATUS_OK
     done = 0
     settled_in = NO_REGION     # the contact certified to hold for the rest of the call
@@ -1072,6 +1075,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             x, v, tu, tv, log_growth, w_rate, peak, sum_sq, min_x, max_x, ca, sa, ce, se = floats
             k, to_sample, n_samples, to_strobe, n_strobes = ints
             done += ran
+            settled_steps += ran
 
     finish_samples(samples, n_samples, first_sample, decimation, h, b, w_n, force_scale)
     write_back(state, clock, float_stats, int_stats, x, v, tu, tv, log_growth, k, region,
@@ -1080,4 +1084,5 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     int_stats[I_CROSSINGS] = located
     int_stats[I_SLOW_STEPS] = slow_steps
     int_stats[I_SEARCHES] = searches
+    int_stats[I_SETTLED_STEPS] = settled_steps
     return status
