@@ -142,12 +142,17 @@ def start_publisher(tmp_path, *args, name='publisher'):
     return Proc([sys.executable, os.path.join(HERE, 'publisher.py'), *args], str(tmp_path), name)
 
 
-def published_counts(publisher):
+def published_report(publisher):
+    """The JSON line the publisher prints at exit: {"published": ..., "acknowledged": ...}."""
     for line in publisher.stdout().splitlines():
         if line.startswith('{'):
-            return json.loads(line)['published']
+            return json.loads(line)
     raise AssertionError(f'publisher printed no counts:\n{publisher.stdout()}\n'
                          f'{publisher.stderr()}')
+
+
+def published_counts(publisher):
+    return published_report(publisher)['published']
 
 
 def wait_until(predicate, timeout=60, period=0.05):

@@ -6,9 +6,9 @@ consecutive sequence numbers at a chosen rate, with the simulator's QoS.
 It waits until every data publisher has a subscriber (the recorder discovered it), then
 publishes; with --count it prints 'publisher: all published', waits for the reliable
 publishers' acknowledgements (for at most 10 s) and prints one JSON line
-{"published": {topic: count}, "acknowledged": whether all were} before exiting. header.stamp is the wall-clock time of publication. RegimeClassification
-is published once, before the wait, on a transient_local publisher (as the analyser
-latches it).
+{"published": {topic: count}, "acknowledged": whether all were} before exiting.
+header.stamp is the wall-clock time of publication. RegimeClassification is published
+once, before the wait, on a transient_local publisher (as the analyser latches it).
 """
 
 import argparse

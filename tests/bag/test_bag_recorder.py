@@ -15,8 +15,9 @@ from mcap.reader import make_reader
 from lapping_sim.bag.reader import read_summary
 from lapping_sim.bag.schema import ament_prefixes
 
-from bag_harness import (DATA_TOPICS, FrozenMainThread, published_counts, read_mcap,
-                         read_rosbags, sequences, start_publisher, start_recorder, wait_until)
+from bag_harness import (DATA_TOPICS, FrozenMainThread, published_counts, published_report,
+                         read_mcap, read_rosbags, sequences, start_publisher, start_recorder,
+                         wait_until)
 from ros_run import find_executable
 
 ALL = 'force,deflection,poincare,clock,regime,amplitude'
@@ -298,8 +299,8 @@ def test_a_stop_signal_still_writes_what_the_subscriptions_hold(tmp_path):
         publisher.close()
         recorder.close()
     assert rc == 0, recorder.stderr()
-    assert published_counts(publisher) == {'/lapping/force': 80}
-    assert json.loads(publisher.stdout().splitlines()[-1])['acknowledged'], publisher.stdout()
+    report = published_report(publisher)
+    assert report == {'published': {'/lapping/force': 80}, 'acknowledged': True}, report
     messages = read_rosbags(bag_dir)[0]['/lapping/force']
     assert sequences(messages) == list(range(1, 81))
     # published before the signal, taken after it: the drain's, not the loop's

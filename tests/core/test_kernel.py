@@ -23,7 +23,8 @@ CHUNK_SIZES = [1, 6, 997, 4572, 3, 4000]
 
 @pytest.mark.parametrize('integrator', ['exact', 'rk4'])
 @pytest.mark.parametrize('amplitude, changes', [
-    (0.0, {}), (0.0, {'te_kind': 'parabolic', 'te_amplitude': 10e-6}), (10.0, {}), (16.5, {}), (16.5, {'te_kind': 'parabolic', 'te_amplitude': 10e-6}),
+    (0.0, {}), (0.0, {'te_kind': 'parabolic', 'te_amplitude': 10e-6}), (10.0, {}), (16.5, {}),
+    (16.5, {'te_kind': 'parabolic', 'te_amplitude': 10e-6}),
     (16.5, {'mesh_frequency': 656.3}), (16.5, {'poincare_section': 'ultrasonic'}),
     (16.5, {'mesh_frequency': 656.3, 'te_kind': 'parabolic', 'te_amplitude': 10e-6,
             'poincare_section': 'ultrasonic'})])
