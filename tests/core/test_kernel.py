@@ -10,10 +10,10 @@ from lapping_sim.core.errors import ParameterError
 from lapping_sim.core.rig import LappingRig
 
 
-def run_in_chunks(params, amplitude, sizes, decimation=7):
+def run_in_chunks(params, amplitude, sizes, decimation=7, lyapunov=True):
     rig = LappingRig(params)
     rig.amplitude = amplitude
-    chunks = [rig.advance(n, decimation=decimation, lyapunov=True) for n in sizes]
+    chunks = [rig.advance(n, decimation=decimation, lyapunov=lyapunov) for n in sizes]
     return rig, {name: np.concatenate([getattr(c, name) for c in chunks])
                  for name in ('time', 'x', 'x_dot', 'force', 'strobe_time', 'strobe_x')}, chunks
 
@@ -21,6 +21,7 @@ def run_in_chunks(params, amplitude, sizes, decimation=7):
 CHUNK_SIZES = [1, 6, 997, 4572, 3, 4000]
 
 
+@pytest.mark.parametrize('lyapunov', [True, False])
 @pytest.mark.parametrize('integrator', ['exact', 'rk4'])
 @pytest.mark.parametrize('amplitude, changes', [
     (0.0, {}), (0.0, {'te_kind': 'parabolic', 'te_amplitude': 10e-6}), (10.0, {}), (16.5, {}),
@@ -28,22 +29,24 @@ CHUNK_SIZES = [1, 6, 997, 4572, 3, 4000]
     (16.5, {'mesh_frequency': 656.3}), (16.5, {'poincare_section': 'ultrasonic'}),
     (16.5, {'mesh_frequency': 656.3, 'te_kind': 'parabolic', 'te_amplitude': 10e-6,
             'poincare_section': 'ultrasonic'})])
-def test_chunking_never_changes_the_trajectory(regimes, amplitude, changes, integrator):
+def test_chunking_never_changes_the_trajectory(regimes, amplitude, changes, integrator, lyapunov):
     """Bit for bit, even in chaos, where any round-off difference would grow; also with
     no common period (656.3 Hz), with strobes or junctions off the step grid, and in a
-    settled contact (0 N m: the exact kernel's runs of whole steps cut by chunks)."""
+    settled contact (0 N m: the exact kernel's runs of whole steps cut by chunks), with
+    and without the tangent (the settled runs have a loop for each)."""
     params = regimes.replace(integrator=integrator, **changes)
     scale = 1 if integrator == 'rk4' else 15      # the exact step is 30 RK4 steps: keep the counts of strobes
     sizes = [max(1, n // scale) for n in CHUNK_SIZES]
     total = sum(sizes) + 5000 // scale
-    one_rig, whole, (single,) = run_in_chunks(params, amplitude, [total], decimation=1)
-    many_rig, pieces, chunks = run_in_chunks(params, amplitude, sizes + [total - sum(sizes)],
-                                             decimation=1)
+    one_rig, whole, (single,) = run_in_chunks(params, amplitude, [total], 1, lyapunov)
+    many_rig, pieces, chunks = run_in_chunks(params, amplitude, sizes + [total - sum(sizes)], 1,
+                                             lyapunov)
     for name, values in whole.items():
         assert values.shape == pieces[name].shape, name
         np.testing.assert_array_equal(pieces[name], values, err_msg=name)
     assert many_rig.steps == one_rig.steps == total
     assert many_rig.state() == one_rig.state()
+    assert many_rig.fingerprint() == one_rig.fingerprint()   # the tangent and its growth too
     assert sum(c.drive_side_impacts for c in chunks) == single.drive_side_impacts
     assert sum(c.back_side_impacts for c in chunks) == single.back_side_impacts
     assert max(c.peak_force for c in chunks) == single.peak_force

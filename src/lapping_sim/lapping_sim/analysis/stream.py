@@ -61,8 +61,9 @@ class StrobeChunk:
 
 def chunks_from_rig(chunk: Any, sequence: int, sample_period: float,
                     strobe_period: float) -> tuple[SampleChunk, StrobeChunk]:
-    """The two chunks a rig node would publish for one core Chunk (duck-typed, no model)."""
-    stamp = float(chunk.time[0]) if np.size(chunk.time) else math.nan
+    """The two chunks a rig node would publish for one core Chunk (duck-typed, no model:
+    first_time, the sample arrays, strobes and statistics)."""
+    stamp = float(chunk.first_time)
     first_strobe = float(chunk.strobe_time[0]) if np.size(chunk.strobe_time) else math.nan
     samples = SampleChunk(sequence, stamp, sample_period, float(chunk.amplitude),
                           np.asarray(chunk.force), np.asarray(chunk.deflection),

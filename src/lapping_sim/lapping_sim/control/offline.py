@@ -44,7 +44,7 @@ def _time(seconds: float) -> SimpleNamespace:
 
 
 def chunk_messages(rig: LappingRig, c: Any, sequence: int, sample_period: float) -> tuple:
-    header = SimpleNamespace(stamp=_time(c.time[0] if len(c.time) else rig.time))
+    header = SimpleNamespace(stamp=_time(c.first_time if len(c.x) else rig.time))
     stats = dict(header=header, sequence=sequence, sample_period=sample_period,
                  ultrasonic_amplitude=c.amplitude, peak_force=c.peak_force, rms_force=c.rms_force,
                  min_deflection=c.min_deflection, max_deflection=c.max_deflection,

@@ -491,19 +491,14 @@ def _contact_w_rate(c, x, v, sa, se, fa, te_force, two_zeta):
     return two_zeta * (c + fa * sa + te_force * se - two_zeta * v - x) + v
 
 
-@njit(cache=True, nogil=True)
-def _settled_run(samples, strobes, rows, limit, floats, ints, region, with_tangent, const, fixed,
-                 every, parabolic):
+@njit(cache=True, inline='always')
+def _settled_steps(samples, strobes, rows, limit, floats, ints, region, with_tangent, const, fixed,
+                   every, parabolic):
     """Whole steps on from advance_exact's carried state in a settled contact (certified to
     hold for the rest of the call), at most limit of them, up to the first that could hold
     an extremum of x or W that counts (x' or W' changes sign) or a tooth-pair junction;
-    their ends recorded as advance_exact records them.
-
-    A function of its own so that its few values stay in registers: in advance_exact's loop,
-    beside the slow step's many, they are spilled to memory, and a step there costs about
-    twice as much. Returns the steps taken and the carried floats and ints (as passed);
-    W' at the next step's start is in the floats.
-    """
+    their ends recorded as advance_exact records them. Returns the steps taken and the
+    carried floats and ints (as passed); W' at the next step's start is in the floats."""
     x, v, tu, tv, log_growth, w_rate, peak, sum_sq, min_x, max_x, ca, sa, ce, se = floats
     k, to_sample, n_samples, to_strobe, n_strobes = ints
     decimation, steps_per_strobe, steps_per_mesh = every
@@ -552,6 +547,25 @@ def _settled_run(samples, strobes, rows, limit, floats, ints, region, with_tange
                 tu, tv, log_growth = renormalised(tu, tv, log_growth)
     return (ran, (x, v, tu, tv, log_growth, w_rate, peak, sum_sq, min_x, max_x, ca, sa, ce, se),
             (k, to_sample, n_samples, to_strobe, n_strobes))
+
+
+
+@njit(cache=True, nogil=True)
+def _settled_run(samples, strobes, rows, limit, floats, ints, region, with_tangent, const, fixed,
+                 every, parabolic):
+    """_settled_steps in a function of its own, so that its few values stay in registers: in
+    advance_exact's loop, beside the slow step's many, they are spilled to memory, and a step
+    there costs about twice as much. Each case is a loop of its own, with with_tangent and
+    parabolic constant in it: without them the tangent and the junction test would hold
+    registers a quiet step needs (1.1x to 1.25x at 0 N m, measured side by side)."""
+    if with_tangent:
+        return _settled_steps(samples, strobes, rows, limit, floats, ints, region, True, const,
+                              fixed, every, parabolic)
+    if parabolic:
+        return _settled_steps(samples, strobes, rows, limit, floats, ints, region, False, const,
+                              fixed, every, True)
+    return _settled_steps(samples, strobes, rows, limit, floats, ints, region, False, const,
+                          fixed, every, False)
 
 
 @njit(cache=True, nogil=True)
@@ -673,7 +687,6 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     for j in range(k_sync + 1, k + 1):
         ca, sa, ce, se = _phases_at(j, ca, sa, ce, se, rotation, cycles_a, cycles_e)
     to_sample = decimation - k % decimation
-    first_sample = k + to_sample
     to_strobe = steps_per_strobe - k % steps_per_strobe
 
     peak = 0.0
@@ -1077,7 +1090,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             done += ran
             settled_steps += ran
 
-    finish_samples(samples, n_samples, first_sample, decimation, h, b, w_n, force_scale)
+    finish_samples(samples, n_samples, b, b * w_n, force_scale)
     write_back(state, clock, float_stats, int_stats, x, v, tu, tv, log_growth, k, region,
                (peak, sum_sq, min_x, max_x), (drive, back, n_samples, n_strobes, done))
     int_stats[I_EVALUATIONS] = evaluations

@@ -69,7 +69,8 @@ K_REGION = 1          # -1 back flank in contact, 0 in the gap, +1 drive flank i
 N_CLOCK = 2
 
 # Rows of the sample buffer.
-SAMPLE_ROWS = 7       # t (s), x, x', W, deflection (m), deflection rate (m/s), force (N)
+SAMPLE_ROWS = 6       # x, x', W, deflection (m), deflection rate (m/s), force (N); no time:
+                      # it follows from the step index (Chunk.time)
 STROBE_ROWS = 3       # t (s), x, x'
 
 # Slots of the statistics arrays.
@@ -154,10 +155,10 @@ def region_of(x: float) -> int:
 @njit(cache=True, inline='always')
 def record_sample(samples, n, x, x_dot, w):
     """Column n of the sample buffer (SAMPLE_ROWS): x, x' and W; finish_samples adds the
-    time and the dimensional forms once the loop is done."""
-    samples[1, n] = x
-    samples[2, n] = x_dot
-    samples[3, n] = w
+    dimensional forms once the loop is done."""
+    samples[0, n] = x
+    samples[1, n] = x_dot
+    samples[2, n] = w
 
 
 @njit(cache=True, inline='always')
@@ -169,15 +170,13 @@ def record_strobe(strobes, n, t, x, x_dot):
 
 
 @njit(cache=True, inline='always')
-def finish_samples(samples, n_samples, first_step, decimation, h, b, w_n, force_scale):
-    """Rows 0 and 4-6 of the first n_samples columns, taken every decimation steps from
-    step first_step: t (s), deflection (m), its rate (m/s), force (N). Out of the step
-    loop, where they cost a division and four stores per sample."""
+def finish_samples(samples, n_samples, b, rate_scale, force_scale):
+    """Rows 3-5 of the first n_samples columns: deflection (m), its rate (m/s, rate_scale
+    = b w_n), force (N). Out of the step loop, where they cost three stores per sample."""
     for n in range(n_samples):
-        samples[0, n] = (first_step + n * decimation) * h / w_n
-        samples[4, n] = samples[1, n] * b
-        samples[5, n] = samples[2, n] * b * w_n
-        samples[6, n] = samples[3, n] * force_scale
+        samples[3, n] = samples[0, n] * b
+        samples[4, n] = samples[1, n] * rate_scale
+        samples[5, n] = samples[2, n] * force_scale
 
 
 @njit(cache=True, inline='always')
@@ -384,7 +383,6 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
         ce, se = _rotate_twice(ce, se, ceh, seh)
     mesh_step = k % steps_per_mesh
     to_sample = decimation - k % decimation
-    first_sample = k + to_sample
     to_strobe = steps_per_strobe - k % steps_per_strobe if steps_per_strobe > 0 else 0
     strobe_count, _ = cycle_phase(k, strobe_cycles)
 
@@ -509,7 +507,7 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
                 if with_tangent:
                     tu, tv, log_growth = renormalised(tu, tv, log_growth)
 
-    finish_samples(samples, n_samples, first_sample, decimation, h, b, w_n, force_scale)
+    finish_samples(samples, n_samples, b, b * w_n, force_scale)
     write_back(state, clock, float_stats, int_stats, u, v, tu, tv, log_growth, k, region,
                (peak, sum_sq, min_x, max_x), (drive, back, n_samples, n_strobes, done))
     return status

@@ -78,7 +78,9 @@ class Chunk:
     first_step: int
     steps: int
     amplitude: float              # T_a during the chunk, N m
-    time: np.ndarray              # s, at the end of each sampled step
+    first_sample_step: int        # the step at whose end the first sample is taken
+    decimation: int               # steps between samples
+    step_seconds: float           # s
     x: np.ndarray                 # delta / b
     x_dot: np.ndarray             # dx/dtau
     force_nondim: np.ndarray      # W = 2 zeta x' + f(x)
@@ -97,6 +99,18 @@ class Chunk:
     lyapunov_exponent: float      # finite-time, from the tangent dynamics, 1/s; NaN unless asked
     status: int                   # kernel status code
     evaluations: int = 0          # exact kernel: closed-form evaluations beyond whole steps
+
+    @property
+    def time(self) -> np.ndarray:
+        """s, at the end of each sampled step: from the step index, as LappingRig.time (the
+        kernels keep no time row; a consumer that wants only the first has first_time)."""
+        steps = self.first_sample_step + self.decimation * np.arange(self.x.size)
+        return steps * self.step_seconds
+
+    @property
+    def first_time(self) -> float:
+        """s, of the first sample; NaN if the chunk has none."""
+        return self.first_sample_step * self.step_seconds if self.x.size else math.nan
 
 
 class LappingRig:
@@ -243,8 +257,10 @@ class LappingRig:
         s = samples[:, :n_samples]
         return Chunk(
             first_step=first_step, steps=done, amplitude=self.amplitude,
-            time=s[0], x=s[1], x_dot=s[2], force_nondim=s[3], deflection=s[4],
-            deflection_rate=s[5], force=s[6],
+            first_sample_step=first_step + decimation - first_step % decimation,
+            decimation=decimation, step_seconds=self.grid.step_seconds,
+            x=s[0], x_dot=s[1], force_nondim=s[2], deflection=s[3], deflection_rate=s[4],
+            force=s[5],
             strobe_time=strobes[0, :n_strobes], strobe_x=strobes[1, :n_strobes],
             strobe_x_dot=strobes[2, :n_strobes],
             peak_force=float_stats[kernel.F_PEAK] * scale,

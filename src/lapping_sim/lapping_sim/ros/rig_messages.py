@@ -31,7 +31,7 @@ def doubles(values):
 def chunk_messages(c, sequence, sample_period, frame_id, end_time):
     """LappingForce and MeshDeflection of one core chunk, stamped at its first sample
     (at end_time, s, if it has none)."""
-    header = Header(stamp=to_time(c.time[0] if len(c.time) else end_time), frame_id=frame_id)
+    header = Header(stamp=to_time(c.first_time if len(c.x) else end_time), frame_id=frame_id)
     stats = dict(header=header, sequence=sequence, sample_period=sample_period,
                  ultrasonic_amplitude=c.amplitude, peak_force=c.peak_force,
                  rms_force=c.rms_force, min_deflection=c.min_deflection,
