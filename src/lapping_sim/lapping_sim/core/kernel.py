@@ -529,9 +529,10 @@ def strobe_capacity(n_steps, steps_per_strobe, strobe_cycles):
 
 
 def new_buffers(n_steps: int, decimation: int, steps_per_strobe: int,
-                strobe_cycles: float = 0.0, samples: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
-    """Output buffers sized for one call of advance() (or of the exact kernel); samples, if
-    given, is a buffer of at least that size to reuse."""
+                strobe_cycles: float = 0.0, samples: np.ndarray | None = None,
+                int_slots: int = N_INT_STATS) -> tuple[np.ndarray, ...]:
+    """Output buffers sized for one call of advance() (or of the exact kernel, whose counters
+    take more int_slots); samples, if given, is a buffer of at least that size to reuse."""
     return (np.empty((SAMPLE_ROWS, n_steps // decimation + 1)) if samples is None else samples,
             np.empty((STROBE_ROWS, strobe_capacity(n_steps, steps_per_strobe, strobe_cycles))),
-            np.zeros(N_FLOAT_STATS), np.zeros(N_INT_STATS, dtype=np.int64))
+            np.zeros(N_FLOAT_STATS), np.zeros(int_slots, dtype=np.int64))
