@@ -74,36 +74,6 @@ def test_a_quiet_rig_runs_on_the_exact_kernels_settled_path(regimes, with_tangen
     assert counts[exact.I_CROSSINGS] == 0
 
 
-def test_the_exact_kernels_plan_is_kept_only_for_its_own_coefficients(regimes):
-    """A rig keeps the exact kernel's plan while its coefficients stay; a change of T_a
-    makes a new one (the chunk then equals a new rig's from the same state), and the kernel
-    refuses a plan of other coefficients instead of integrating with it."""
-    params = regimes.replace(integrator='exact')
-    rig = LappingRig(params)
-    rig.amplitude = 10.0
-    rig.advance(2000)
-    rig.amplitude = 16.5
-    fresh = LappingRig(params)
-    fresh.set_state(*rig.state(), step=rig.steps)
-    fresh.amplitude = 16.5
-    chunk, reference = rig.advance(3000), fresh.advance(3000)
-    assert np.array_equal(chunk.x, reference.x) and chunk.peak_force == reference.peak_force
-
-    n, g = 100, rig.grid
-    stale = exact.exact_plan(rig._coefficients, rig._te_code)
-    samples, strobes, floats, counts = kernel.new_buffers(
-        n, 1, g.strobe_steps, 1.0 / g.steps_per_strobe, int_slots=exact.N_EXACT_INT_STATS)
-    coefficients = rig._coefficients.copy()
-    coefficients[kernel.C_FA] *= 1.5
-    state, clock = rig._state.copy(), rig._clock.copy()
-    other_te = exact.exact_plan(coefficients, kernel.TE_NONE)   # the rig's TE is the sine
-    for plan, te_kind in ((stale, rig._te_code), (other_te, rig._te_code)):
-        status = exact.advance_planned(plan, state, clock, coefficients, te_kind, g.strobe_steps,
-                                       g.mesh_steps, n, 1, False, samples, strobes, floats, counts)
-        assert status == kernel.STATUS_BAD_ARGUMENT
-    assert np.array_equal(state, rig._state) and np.array_equal(clock, rig._clock)
-
-
 def test_a_pooled_sample_buffer_is_reused_only_once_no_chunk_holds_it(regimes):
     rig = LappingRig(regimes)
     rig.amplitude = 16.5

@@ -61,7 +61,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .kernel import (K_REGION, K_STEP, N_COEFFICIENTS, N_FLOAT_STATS, N_INT_STATS, S_LOG_GROWTH,
+from .kernel import (K_REGION, K_STEP, N_FLOAT_STATS, N_INT_STATS, S_LOG_GROWTH,
                      S_TANGENT_U, S_TANGENT_V, S_U, S_V, SAMPLE_ROWS, STATUS_BAD_ARGUMENT,
                      STATUS_NONFINITE, STATUS_OK, STROBE_ROWS, TE_PARABOLIC, TE_SINE, TWO_PI,
                      C_BACKLASH, C_EPS, C_FA, C_FM, C_FORCE_SCALE, C_MESH_CYCLES, C_NU, C_OMEGA,
@@ -568,23 +568,29 @@ def _settled_run(samples, strobes, rows, limit, floats, ints, region, with_tange
                           fixed, every, False)
 
 
-# The plan: what advance_exact derives from the coefficients alone, in one flat array (a
-# rig passes it back while they stay as they are, instead of paying for it on every call:
-# about 5 us, 3 % of a 0.1 s chunk at 0 N m). From P_COEFFICIENTS: the coefficients it was
-# made of (advance_planned refuses a plan of others), then per region har, hai, her, hei,
-# the constant force, the bounds (forced to forced5), the settled margin, the whole step's
-# rows (3 x 2 x 7), then the node table (n_nodes + 1 rows of 17).
-P_COEFFICIENTS = 0
-P_TE_KIND = P_COEFFICIENTS + N_COEFFICIENTS
-P_REGIONS = P_TE_KIND + 1
-N_REGION_ROWS = 10
-P_ROWS = P_REGIONS + 3 * N_REGION_ROWS
-P_NODES = P_ROWS + 3 * 2 * 7
+@njit(cache=True, nogil=True)
+def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mesh,
+                  n_steps, decimation, with_tangent, samples, strobes, float_stats, int_stats):
+    """Integrate n_steps exactly from the carried state; outputs as kernel.advance.
 
+    Strobes fall on steps (every steps_per_strobe); tooth-pair junctions of a
+    parabolic TE fall on steps when steps_per_mesh > 0, else wherever the mesh
+    phase (coefficients[C_MESH_CYCLES] per step) completes a cycle.
+    int_stats also counts the kernel's work beyond whole steps: partial evaluations,
+    crossings, steps off the fast path and extremum searches (I_EVALUATIONS,
+    I_CROSSINGS, I_SLOW_STEPS, I_SEARCHES), and the steps taken in settled runs
+    (I_SETTLED_STEPS).
+    """
+    for i in range(N_FLOAT_STATS):
+        float_stats[i] = 0.0
+    for i in range(int_stats.shape[0]):
+        int_stats[i] = 0
+    if (n_steps < 0 or decimation < 1 or steps_per_strobe < 1 or steps_per_mesh < 0
+            or int_stats.shape[0] < N_EXACT_INT_STATS
+            or samples.shape[0] < SAMPLE_ROWS or samples.shape[1] < n_steps // decimation + 1
+            or strobes.shape[0] < STROBE_ROWS or strobes.shape[1] < n_steps // steps_per_strobe + 1):
+        return STATUS_BAD_ARGUMENT
 
-@njit(cache=True)
-def exact_plan(coefficients, te_kind):
-    """The plan (see P_COEFFICIENTS) of a rig's coefficients and TE kind."""
     h = coefficients[C_STEP]
     omega = coefficients[C_OMEGA]
     nu = coefficients[C_NU]
@@ -593,28 +599,31 @@ def exact_plan(coefficients, te_kind):
     zeta = coefficients[C_ZETA]
     two_zeta = 2.0 * zeta
     eps = coefficients[C_EPS]
+    b = coefficients[C_BACKLASH]
+    w_n = coefficients[C_WN]
+    force_scale = coefficients[C_FORCE_SCALE]
+    cycles_a = coefficients[C_ULTRASONIC_CYCLES]
+    cycles_e = coefficients[C_MESH_CYCLES]
     damped = math.sqrt(max(0.0, 1.0 - zeta * zeta))
+    contact_gain = math.sqrt(1.0 + two_zeta * two_zeta)   # |x''| <= it |(x, x')| homogeneous
     sine = te_kind == TE_SINE
     parabolic = te_kind == TE_PARABOLIC
     te_force = eps * nu * nu if sine else 0.0
     curvature = 16.0 * eps * (nu / TWO_PI) ** 2 if parabolic else 0.0
+    junction_jump = -16.0 * eps * nu / TWO_PI
 
-    # Per region (index region + 1): particular coefficients, constants, bounds, full step;
-    # transitions and rotations tabled at n_nodes + 1 nodes over a step: an offset lies
-    # within half a spacing of one, over which the fastest motion turns by NODE_RHO at most
-    n_nodes = max(1, int(math.ceil((max(1.0, omega, nu) + two_zeta) * h / (2.0 * NODE_RHO))))
-    plan = np.zeros(P_NODES + (n_nodes + 1) * 17)
-    plan[P_COEFFICIENTS:P_TE_KIND] = coefficients
-    plan[P_TE_KIND] = te_kind
-    regions = plan[P_REGIONS:P_ROWS].reshape((N_REGION_ROWS, 3))
-    har, hai, her, hei, const = regions[0], regions[1], regions[2], regions[3], regions[4]
-    forced = regions[5]        # sum of w^2 |H|: bound on the particular part's |x''|
-    forced3 = regions[6]       # and of w^3 |H|, w^4 |H|, w^5 |H|: on its higher derivatives
-    forced4 = regions[7]
-    forced5 = regions[8]
-    settled = regions[9]       # a contact's margin off its boundary, for the homogeneous part
-    settled[:] = -1.0
+    # Per region (index region + 1): particular coefficients, constants, bounds, full step.
+    har = np.zeros(3)
+    hai = np.zeros(3)
+    her = np.zeros(3)
+    hei = np.zeros(3)
+    const = np.zeros(3)
+    forced = np.zeros(3)       # sum of w^2 |H|: bound on the particular part's |x''|
+    forced3 = np.zeros(3)      # and of w^3 |H|, w^4 |H|, w^5 |H|: on its higher derivatives
+    forced4 = np.zeros(3)
+    forced5 = np.zeros(3)
     full = np.zeros((3, 6))
+    settled = np.full(3, -1.0)   # a contact's margin off its boundary, for the homogeneous part
     for ri in range(3):
         kappa = 0.0 if ri == 1 else 1.0
         re, im = kappa - omega * omega, two_zeta * omega
@@ -643,87 +652,24 @@ def exact_plan(coefficients, te_kind):
             full[ri, j] = t[j]
     rot_ca, rot_sa = math.cos(omega * h), math.sin(omega * h)
     rot_ce, rot_se = math.cos(nu * h), math.sin(nu * h)
-    plan[P_NODES:] = _node_table(h, n_nodes, zeta, damped, omega, nu).ravel()
-    plan[P_ROWS:P_NODES] = _whole_step_rows(full, har, hai, her, hei, const, omega, nu, rot_ca,
-                                            rot_sa, rot_ce, rot_se).ravel()
-    return plan
-
-
-@njit(cache=True, nogil=True)
-def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mesh,
-                  n_steps, decimation, with_tangent, samples, strobes, float_stats, int_stats):
-    """Integrate n_steps exactly from the carried state; outputs as kernel.advance. The plan
-    is made here; a caller that keeps it calls advance_planned."""
-    return advance_planned(exact_plan(coefficients, te_kind), state, clock, coefficients,
-                           te_kind, steps_per_strobe, steps_per_mesh, n_steps, decimation,
-                           with_tangent, samples, strobes, float_stats, int_stats)
-
-
-@njit(cache=True, nogil=True)
-def advance_planned(plan, state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mesh,
-                    n_steps, decimation, with_tangent, samples, strobes, float_stats, int_stats):
-    """advance_exact with the plan of these coefficients and TE kind (exact_plan): a plan of
-    others is refused (STATUS_BAD_ARGUMENT).
-
-    Strobes fall on steps (every steps_per_strobe); tooth-pair junctions of a
-    parabolic TE fall on steps when steps_per_mesh > 0, else wherever the mesh
-    phase (coefficients[C_MESH_CYCLES] per step) completes a cycle.
-    int_stats also counts the kernel's work beyond whole steps: partial evaluations,
-    crossings, steps off the fast path and extremum searches (I_EVALUATIONS,
-    I_CROSSINGS, I_SLOW_STEPS, I_SEARCHES), and the steps taken in settled runs
-    (I_SETTLED_STEPS).
-    """
-    for i in range(N_FLOAT_STATS):
-        float_stats[i] = 0.0
-    for i in range(int_stats.shape[0]):
-        int_stats[i] = 0
-    if (n_steps < 0 or decimation < 1 or steps_per_strobe < 1 or steps_per_mesh < 0
-            or int_stats.shape[0] < N_EXACT_INT_STATS
-            or samples.shape[0] < SAMPLE_ROWS or samples.shape[1] < n_steps // decimation + 1
-            or strobes.shape[0] < STROBE_ROWS or strobes.shape[1] < n_steps // steps_per_strobe + 1
-            or plan.shape[0] <= P_NODES or (plan.shape[0] - P_NODES) % 17 != 0
-            or plan[P_TE_KIND] != te_kind):
-        return STATUS_BAD_ARGUMENT
-    for i in range(N_COEFFICIENTS):
-        if plan[P_COEFFICIENTS + i] != coefficients[i]:
-            return STATUS_BAD_ARGUMENT
-
-    h = coefficients[C_STEP]
-    omega = coefficients[C_OMEGA]
-    nu = coefficients[C_NU]
-    fa = coefficients[C_FA]
-    zeta = coefficients[C_ZETA]
-    two_zeta = 2.0 * zeta
-    eps = coefficients[C_EPS]
-    b = coefficients[C_BACKLASH]
-    w_n = coefficients[C_WN]
-    force_scale = coefficients[C_FORCE_SCALE]
-    cycles_a = coefficients[C_ULTRASONIC_CYCLES]
-    cycles_e = coefficients[C_MESH_CYCLES]
-    damped = math.sqrt(max(0.0, 1.0 - zeta * zeta))
-    contact_gain = math.sqrt(1.0 + two_zeta * two_zeta)   # |x''| <= it |(x, x')| homogeneous
-    sine = te_kind == TE_SINE
-    parabolic = te_kind == TE_PARABOLIC
-    te_force = eps * nu * nu if sine else 0.0
-    junction_jump = -16.0 * eps * nu / TWO_PI
-
-    regions = plan[P_REGIONS:P_ROWS].reshape((N_REGION_ROWS, 3))
-    har, hai, her, hei, const = regions[0], regions[1], regions[2], regions[3], regions[4]
-    forced, forced3, forced4, forced5, settled = (regions[5], regions[6], regions[7], regions[8],
-                                                  regions[9])
-    rows = plan[P_ROWS:P_NODES].reshape((3, 2, 7))
-    nodes = plan[P_NODES:].reshape(((plan.shape[0] - P_NODES) // 17, 17))
-    nodes_per_length = (nodes.shape[0] - 1) / h
-    rot_ca, rot_sa = math.cos(omega * h), math.sin(omega * h)
-    rot_ce, rot_se = math.cos(nu * h), math.sin(nu * h)
+    # transitions and rotations tabled at n_nodes + 1 nodes over a step: an offset lies
+    # within half a spacing of one, over which the fastest motion turns by NODE_RHO at most
+    n_nodes = max(1, int(math.ceil((max(1.0, omega, nu) + two_zeta) * h / (2.0 * NODE_RHO))))
+    nodes = _node_table(h, n_nodes, zeta, damped, omega, nu)
+    nodes_per_length = n_nodes / h
+    rows = _whole_step_rows(full, har, hai, her, hei, const, omega, nu, rot_ca, rot_sa, rot_ce,
+                            rot_se)
     curve_per_bound = 0.125 * h * h       # the dip m h^2 / 8 a bound |x''| <= m allows
     inverse_curve = 1.0 / curve_per_bound
     gain_squared = contact_gain * contact_gain
 
     # subdivision stack: interval offsets and end states
-    stack = np.empty((6, STACK))
-    st_a, st_b, st_xa, st_va = stack[0], stack[1], stack[2], stack[3]
-    st_xb, st_vb = stack[4], stack[5]
+    st_a = np.empty(STACK)
+    st_b = np.empty(STACK)
+    st_xa = np.empty(STACK)
+    st_va = np.empty(STACK)
+    st_xb = np.empty(STACK)
+    st_vb = np.empty(STACK)
     st_d = np.empty(STACK, dtype=np.int64)
 
     x = state[S_U]

@@ -146,7 +146,6 @@ class LappingRig:
         self._coefficients[kernel.C_STROBE_CYCLES] = 1.0 / self.grid.steps_per_strobe
         self.sample_rate = sample_rate
         self._state = np.zeros(kernel.N_STATE)
-        self._plan: tuple[bytes, np.ndarray] = (b'', np.zeros(0))  # see _exact_plan
         self._sample_pool: list[np.ndarray] = []
         self._clock = np.zeros(kernel.N_CLOCK, dtype=np.int64)
         self.amplitude = params.ultrasonic_amplitude
@@ -238,10 +237,10 @@ class LappingRig:
         first_step = self.steps
         growth_before = self._log_growth() if lyapunov else 0.0
         if self._exact:
-            status = exact.advance_planned(self._exact_plan(), self._state, self._clock,
-                                           self._coefficients, self._te_code, g.strobe_steps,
-                                           g.mesh_steps, n_steps, decimation, lyapunov, samples,
-                                           strobes, float_stats, int_stats)
+            status = exact.advance_exact(self._state, self._clock, self._coefficients,
+                                         self._te_code, g.strobe_steps, g.mesh_steps, n_steps,
+                                         decimation, lyapunov, samples, strobes, float_stats,
+                                         int_stats)
         else:
             status = kernel.advance(self._state, self._clock, self._coefficients, self._te_code,
                                     g.strobe_steps, g.mesh_steps, n_steps, decimation, lyapunov,
@@ -272,16 +271,6 @@ class LappingRig:
             back_side_impacts=int(int_stats[kernel.I_BACK_IMPACTS]),
             lyapunov_exponent=lyap, status=int(status),
             evaluations=int(int_stats[exact.I_EVALUATIONS]) if self._exact else 0)
-
-    def _exact_plan(self) -> np.ndarray:
-        """The exact kernel's plan of the coefficients, made again only when they changed
-        (T_a); the kernel refuses a plan of other coefficients. Kept beside the coefficients
-        it was made of, out of the arrays copy(), take_state() and fingerprint() handle: it
-        is derived, and never changed once made, so a copy may share it."""
-        key = self._coefficients.tobytes()
-        if self._plan[0] != key:
-            self._plan = (key, exact.exact_plan(self._coefficients, self._te_code))
-        return self._plan[1]
 
     def _free_sample_buffer(self, columns: int) -> np.ndarray | None:
         """A pooled sample buffer of at least columns no chunk still holds, if the size
