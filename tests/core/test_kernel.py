@@ -62,8 +62,8 @@ def test_a_quiet_rig_runs_on_the_exact_kernels_settled_path(regimes, with_tangen
     rig = LappingRig(regimes.replace(integrator='exact'))
     rig.advance(rig.steps_for(0.05))
     n, g = rig.steps_for(0.1), rig.grid
-    samples, strobes, floats, _ = kernel.new_buffers(n, 1, g.strobe_steps, 1.0 / g.steps_per_strobe)
-    counts = np.zeros(exact.N_EXACT_INT_STATS, dtype=np.int64)
+    samples, strobes, floats, counts = kernel.new_buffers(
+        n, 1, g.strobe_steps, 1.0 / g.steps_per_strobe, int_slots=exact.N_EXACT_INT_STATS)
     status = exact.advance_exact(rig._state, rig._clock, rig._coefficients, rig._te_code,
                                  g.strobe_steps, g.mesh_steps, n, 1, with_tangent, samples,
                                  strobes, floats, counts)

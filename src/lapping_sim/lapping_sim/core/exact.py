@@ -549,7 +549,6 @@ def _settled_steps(samples, strobes, rows, limit, floats, ints, region, with_tan
             (k, to_sample, n_samples, to_strobe, n_strobes))
 
 
-
 @njit(cache=True, nogil=True)
 def _settled_run(samples, strobes, rows, limit, floats, ints, region, with_tangent, const, fixed,
                  every, parabolic):

@@ -68,7 +68,7 @@ def compare(other, amplitude: float, seconds: float,
     rig.amplitude = amplitude
     rig.advance(rig.steps_for(0.02))
     n, g = rig.steps_for(seconds), rig.grid
-    # kernels before 2026-12-21 kept a time row (7 sample rows): a buffer that tall serves both
+    # kernels before e31e7c3 kept a time row (7 sample rows): a buffer that tall serves both
     samples, strobes, floats, _ = kernel.new_buffers(
         n, 1, g.strobe_steps, 1.0 / g.steps_per_strobe,
         samples=np.empty((max(kernel.SAMPLE_ROWS, 7), n + 1)))
