@@ -156,13 +156,16 @@ def test_exact_and_rk4_agree_statistically_in_chaos(regimes):
     assert np.std(exact.strobe_x) == pytest.approx(np.std(rk4.strobe_x), rel=0.1)
 
 
-def test_exact_chunk_statistics_are_the_extremes_not_samples(regimes):
+@pytest.mark.parametrize('amplitude, missed', [(0.0, 1e-9), (10.0, 1e-5)])
+def test_exact_chunk_statistics_are_the_extremes_not_samples(regimes, amplitude, missed):
     """Peak force and deflection extremes of a 10 us-step chunk equal the extremes sampled
-    every 10 ns on a 1000 times finer grid (periodic motion: both grids give one orbit)."""
+    every 10 ns on a 1000 times finer grid (periodic motion: both grids give one orbit).
+    At 0 N m every mesh cycle's turn equals the last, and most are not searched
+    (exact.EXTREME_TOLERANCE)."""
     stats = []
     for sample_rate in (1e5, 1e8):
         rig = LappingRig(regimes, sample_rate=sample_rate)
-        rig.amplitude = 10.0
+        rig.amplitude = amplitude
         rig.advance(rig.steps_for(0.02))
         stats.append(rig.advance(rig.steps_for(3e-3)))
     coarse, fine = stats
@@ -170,5 +173,6 @@ def test_exact_chunk_statistics_are_the_extremes_not_samples(regimes):
     assert coarse.peak_force == pytest.approx(fine.peak_force, rel=1e-11)
     assert coarse.max_deflection == pytest.approx(fine.deflection.max(), rel=1e-6)
     assert coarse.min_deflection == pytest.approx(fine.min_deflection, rel=1e-10)
-    # the samples of the coarse chunk alone miss the peak between them
-    assert np.abs(coarse.force).max() < coarse.peak_force * (1 - 1e-5)
+    # the samples of the coarse chunk alone miss the peak between them (at 0 N m the slow
+    # TE motion by 2e-8 of it)
+    assert np.abs(coarse.force).max() < coarse.peak_force * (1 - missed)

@@ -49,7 +49,10 @@ def test_chunking_never_changes_the_trajectory(regimes, amplitude, changes, inte
     assert many_rig.fingerprint() == one_rig.fingerprint()   # the tangent and its growth too
     assert sum(c.drive_side_impacts for c in chunks) == single.drive_side_impacts
     assert sum(c.back_side_impacts for c in chunks) == single.back_side_impacts
-    assert max(c.peak_force for c in chunks) == single.peak_force
+    # each chunk's peak is exact to the kernel's tolerance (RK4's: its step ends, exactly)
+    tolerance = exact.EXTREME_TOLERANCE * one_rig.derived.force_scale if integrator == 'exact' else 0
+    assert max(c.peak_force for c in chunks) == pytest.approx(single.peak_force, rel=0,
+                                                              abs=tolerance)
     assert len(pieces['strobe_x']) >= 3
 
 

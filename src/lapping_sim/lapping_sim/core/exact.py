@@ -41,8 +41,8 @@ bisection; the step resumes in the new region, its rest mapped by the closed
 form. The tangent vector is mapped by the same homogeneous transitions (the
 vector field is continuous at |x| = 1: no saltation).
 
-Per-chunk statistics: peak |W| and the extremes of x are exact: where the
-bound says a segment could beat the running extreme and x' (for x) or
+Per-chunk statistics: peak |W| and the extremes of x are exact to EXTREME_TOLERANCE:
+where the bound says a segment could beat the running extreme by more and x' (for x) or
 W' = 2 zeta x'' + x' (for W, in contact) changes sign in it, the interior
 extremum is located by Halley's iteration on the closed form (its derivatives
 from the equation), the value taken from the cubic at the last point. The sum
@@ -76,6 +76,11 @@ STACK = MAX_DEPTH + 2
 HALLEY_ACCEPT = 2e-6          # the last crossing step (of h) after which the root is taken
 SETTLED_SLACK = 1e-9          # round-off allowance of the settled-contact certificate
 NO_REGION = 2
+# An interior extremum is searched only where it could beat the running one by more than
+# this (non-dimensional: of b for x, of k_m b for W): a periodic motion's every turn
+# equals the last to round-off, which no bound can rule out, and a search per turn cost
+# 15 % of the 0 N m run. The states themselves are exact to about 1e-13 over a chunk.
+EXTREME_TOLERANCE = 1e-12
 # Phases are computed exactly (Dekker's product and two sincos) every
 # RESYNC_EXACT_STEPS steps and rotated in between; the rotations drift by about 5e-15 over
 # 128 (measured), far inside the kernel's 1e-12. Every 32 steps (kernel.RESYNC_STEPS, the
@@ -959,13 +964,14 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             top_w = top_x - 1.0 + two_zeta * speed
                         elif region == -1:
                             top_w = -1.0 - low_x + two_zeta * speed
-                        need_x = (top_x > max_x and v > 0.0 > v_end) or (low_x < min_x and v < 0.0 < v_end)
+                        need_x = ((top_x > max_x + EXTREME_TOLERANCE and v > 0.0 > v_end)
+                                  or (low_x < min_x - EXTREME_TOLERANCE and v < 0.0 < v_end))
                         # tighter: the cubic Hermite through the ends, within its remainder
                         # (bounds on the 4th and 5th derivatives: in contact each derivative
                         # pair of the homogeneous part is itself a solution, whose norm only
                         # decays)
                         m4 = m5 = 0.0
-                        if need_x or top_w > peak:
+                        if need_x or top_w > peak + EXTREME_TOLERANCE:
                             if contact:
                                 dx, dv = hom2, hom3
                                 for _ in range(2):
@@ -982,13 +988,13 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         if need_x:
                             xh = _hermite_extreme(x, v, x_end, v_end, t_end)
                             if v > 0.0:
-                                need_x = not (xh + rest <= max_x)    # NaN: search
+                                need_x = not (xh + rest <= max_x + EXTREME_TOLERANCE)    # NaN: search
                             else:
-                                need_x = not (xh - rest >= min_x)
+                                need_x = not (xh - rest >= min_x - EXTREME_TOLERANCE)
                         need_w = False
                         w0 = w1 = 0.0
                         at_step_end = root < 0.0 and piece_end == h
-                        if top_w > peak:
+                        if top_w > peak + EXTREME_TOLERANCE:
                             # an interior extremum of W needs W' = 2 zeta x'' + x' to change sign
                             jerk_free = const[ri] - two_zeta * v - x
                             w0 = two_zeta * (jerk_free + fa * psa + te_force * pse) + v
@@ -1005,7 +1011,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                                           two_zeta * v_end + x_end, w1, t_end)
                                     reach = (abs(yh - region)
                                              + (two_zeta * m5 + m4) * t_end ** 4 / 384.0)
-                                    need_w = not (reach + 1e-13 <= peak)
+                                    need_w = not (reach + 1e-13 <= peak + EXTREME_TOLERANCE)
                             else:
                                 need_w = w0 * region > 0.0
                         if need_x or need_w:
