@@ -60,8 +60,9 @@ def test_chunking_never_changes_the_trajectory(regimes, amplitude, changes, inte
 def test_a_quiet_rig_runs_on_the_exact_kernels_settled_path(regimes, with_tangent):
     """At 0 N m the contact never separates: once certified settled, nearly every step is
     taken in _settled_run (its speed is the exact kernel's at 0 N m, which only benchmarks
-    would otherwise notice lost), and only turns of x and W leave it (measured: 97.4 %
-    settled, 1.3 % slow)."""
+    would otherwise notice lost). Turns of x and W that cannot beat the running extremes
+    stay in it; the first of a call leaves it (measured: 5 steps of 10041 outside, 2 slow,
+    2 searches)."""
     rig = LappingRig(regimes.replace(integrator='exact'))
     rig.advance(rig.steps_for(0.05))
     n, g = rig.steps_for(0.1), rig.grid
@@ -72,8 +73,9 @@ def test_a_quiet_rig_runs_on_the_exact_kernels_settled_path(regimes, with_tangen
                                  strobes, floats, counts)
     assert status == kernel.STATUS_OK
     assert counts[kernel.I_STEPS] == n
-    assert counts[exact.I_SETTLED_STEPS] > 0.95 * n
-    assert counts[exact.I_SLOW_STEPS] < 0.03 * n
+    assert counts[exact.I_SETTLED_STEPS] > 0.999 * n
+    assert counts[exact.I_SLOW_STEPS] < 0.001 * n
+    assert 0 < counts[exact.I_SEARCHES] < 0.001 * n   # the chunk's extremes are searched once
     assert counts[exact.I_CROSSINGS] == 0
 
 

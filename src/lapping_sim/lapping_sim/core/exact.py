@@ -497,11 +497,59 @@ def _contact_w_rate(c, x, v, sa, se, fa, te_force, two_zeta):
 
 
 @njit(cache=True, inline='always')
+def _contact_bounds45(hom2, hom3, two_zeta):
+    """Bounds on |x^(4)| and |x^(5)| of a contact's homogeneous part from now on, from its
+    x'' and x^(3) now: each derivative pair of it is itself a solution, whose norm only
+    decays."""
+    dx, dv = hom2, hom3
+    for _ in range(2):
+        dx, dv = dv, -dx - two_zeta * dv
+    m4 = math.sqrt(dx * dx + dv * dv)
+    dx, dv = dv, -dx - two_zeta * dv
+    return m4, math.sqrt(dx * dx + dv * dv)
+
+
+@njit(cache=True, inline='always')
+def _turn_cannot_count(turn_x, turn_w, x, v, xe, ve, w0, w1, region, c, h, phases, turn,
+                       extremes):
+    """Whether no interior extremum of x (turn_x: x' changes sign) or of W (turn_w) in a
+    whole contact step can beat the running extremes by more than EXTREME_TOLERANCE: the
+    cubic Hermite through the ends, within its remainder, as advance_exact screens a
+    segment. phases: at the step's start; turn: the region's particular coefficients and
+    the forcing's bounds on the 4th and 5th derivatives."""
+    ca, sa, ce, se = phases
+    har, hai, her, hei, omega, nu, two_zeta, forced4, forced5 = turn
+    max_x, min_x, peak = extremes
+    dx = x - (har * sa + hai * ca + her * se + hei * ce) - c
+    dv = v - (omega * (har * ca - hai * sa) + nu * (her * ce - hei * se))
+    hom2 = -dx - two_zeta * dv
+    m4, m5 = _contact_bounds45(hom2, -dv - two_zeta * hom2, two_zeta)
+    m4 += forced4
+    m5 += forced5
+    remainder = h ** 4 / 384.0
+    if turn_x:
+        xh = _hermite_extreme(x, v, xe, ve, h)
+        rest = m4 * remainder + 1e-13
+        if v > 0.0:
+            if not (xh + rest <= max_x + EXTREME_TOLERANCE):    # NaN: it may count
+                return False
+        elif not (xh - rest >= min_x - EXTREME_TOLERANCE):
+            return False
+    if turn_w:
+        yh = _hermite_extreme(two_zeta * v + x, w0, two_zeta * ve + xe, w1, h)
+        reach = abs(yh - region) + (two_zeta * m5 + m4) * remainder
+        if not (reach + 1e-13 <= peak + EXTREME_TOLERANCE):
+            return False
+    return True
+
+
+@njit(cache=True, inline='always')
 def _settled_steps(samples, strobes, rows, limit, floats, ints, region, with_tangent, const, fixed,
-                   every, parabolic):
+                   every, parabolic, turn):
     """Whole steps on from advance_exact's carried state in a settled contact (certified to
     hold for the rest of the call), at most limit of them, up to the first that could hold
-    an extremum of x or W that counts (x' or W' changes sign) or a tooth-pair junction;
+    an extremum of x or W that counts (x' or W' changes sign, and _turn_cannot_count
+    cannot rule it out) or a tooth-pair junction;
     their ends recorded as advance_exact records them. Returns the steps taken and the
     carried floats and ints (as passed); W' at the next step's start is in the floats."""
     x, v, tu, tv, log_growth, w_rate, peak, sum_sq, min_x, max_x, ca, sa, ce, se = floats
@@ -519,10 +567,12 @@ def _settled_steps(samples, strobes, rows, limit, floats, ints, region, with_tan
         ca1, sa1, ce1, se1 = _phases_at(k1, ca, sa, ce, se, rotation, cycles_a, cycles_e)
         # the same helpers as advance_exact's fast step: the same numbers, bit for bit
         xe, ve = _whole_step(rows, ri, x, v, ca, sa, ce, se)
-        if not ((v > 0.0 and ve > 0.0) or (v < 0.0 and ve < 0.0)):
-            break
+        turn_x = not ((v > 0.0 and ve > 0.0) or (v < 0.0 and ve < 0.0))
         w_rate_end = _contact_w_rate(const, xe, ve, sa1, se1, fa, te_force, two_zeta)
-        if w_rate * region > 0.0 > w_rate_end * region:
+        turn_w = w_rate * region > 0.0 > w_rate_end * region
+        if (turn_x or turn_w) and not _turn_cannot_count(
+                turn_x, turn_w, x, v, xe, ve, w_rate, w_rate_end, region, const, h,
+                (ca, sa, ce, se), turn, (max_x, min_x, peak)):
             break
         w_rate = w_rate_end
         if with_tangent:
@@ -556,7 +606,7 @@ def _settled_steps(samples, strobes, rows, limit, floats, ints, region, with_tan
 
 @njit(cache=True, nogil=True)
 def _settled_run(samples, strobes, rows, limit, floats, ints, region, with_tangent, const, fixed,
-                 every, parabolic):
+                 every, parabolic, turn):
     """_settled_steps in a function of its own, so that its few values stay in registers: in
     advance_exact's loop, beside the slow step's many, they are spilled to memory, and a step
     there costs about twice as much. Each case is a loop of its own, with with_tangent and
@@ -564,12 +614,12 @@ def _settled_run(samples, strobes, rows, limit, floats, ints, region, with_tange
     registers a quiet step needs (1.1x to 1.25x at 0 N m, measured side by side)."""
     if with_tangent:
         return _settled_steps(samples, strobes, rows, limit, floats, ints, region, True, const,
-                              fixed, every, parabolic)
+                              fixed, every, parabolic, turn)
     if parabolic:
         return _settled_steps(samples, strobes, rows, limit, floats, ints, region, False, const,
-                              fixed, every, True)
+                              fixed, every, True, turn)
     return _settled_steps(samples, strobes, rows, limit, floats, ints, region, False, const,
-                          fixed, every, False)
+                          fixed, every, False, turn)
 
 
 @njit(cache=True, nogil=True)
@@ -973,12 +1023,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         m4 = m5 = 0.0
                         if need_x or top_w > peak + EXTREME_TOLERANCE:
                             if contact:
-                                dx, dv = hom2, hom3
-                                for _ in range(2):
-                                    dx, dv = dv, -dx - two_zeta * dv
-                                m4 = math.sqrt(dx * dx + dv * dv)
-                                dx, dv = dv, -dx - two_zeta * dv
-                                m5 = math.sqrt(dx * dx + dv * dv)
+                                m4, m5 = _contact_bounds45(hom2, hom3, two_zeta)
                             else:
                                 m4 = two_zeta * two_zeta * (m - forced[ri])
                                 m5 = two_zeta * m4
@@ -1089,7 +1134,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                 (k, to_sample, n_samples, to_strobe, n_strobes), region, with_tangent,
                 const[ri], (two_zeta, fa, te_force, rot_ca, rot_sa, rot_ce, rot_se, cycles_a,
                             cycles_e, h, w_n), (decimation, steps_per_strobe, steps_per_mesh),
-                parabolic)
+                parabolic, (har[ri], hai[ri], her[ri], hei[ri], omega, nu, two_zeta, forced4[ri],
+                            forced5[ri]))
             x, v, tu, tv, log_growth, w_rate, peak, sum_sq, min_x, max_x, ca, sa, ce, se = floats
             k, to_sample, n_samples, to_strobe, n_strobes = ints
             done += ran
