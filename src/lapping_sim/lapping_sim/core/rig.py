@@ -6,6 +6,7 @@ import copy
 import math
 import sys
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -71,9 +72,10 @@ def step_grid(p: RigParameters, d: Derived,
                     _whole(steps_per_mesh), _whole(per_strobe))
 
 
-@dataclass(frozen=True)
-class Chunk:
-    """What one call of LappingRig.advance produced. Forces in N, deflections in m."""
+class Chunk(NamedTuple):
+    """What one call of LappingRig.advance produced. Forces in N, deflections in m.
+    Immutable; a named tuple rather than a frozen dataclass, whose construction cost a
+    sixth of a 0.1 s exact chunk at 0 N m (measured: 17 against 6 us)."""
 
     first_step: int
     steps: int
