@@ -37,6 +37,11 @@ def test_paper_regimes(with_counts):
     # one drive-side impact per ultrasonic cycle: f_a / f_mesh = 32 per mesh cycle
     assert periodic.drive_side_impacts_per_mesh_cycle == pytest.approx(32.0, abs=0.1)
 
+    # a periodic motion's exponent is not positive, and a fit on it would measure noise
+    for verdict in (quiet, periodic):
+        assert np.isnan(verdict.lyapunov_exponent) and np.isnan(verdict.lyapunov_fit_quality)
+        assert 'Lyapunov not estimated: the motion is periodic' in verdict.evidence
+
     assert chaotic.regime == REGIME_CHAOTIC and chaotic.period == 0
     assert chaotic.contact_type == CONTACT_DOUBLE_SIDED
     assert chaotic.back_side_impacts_per_mesh_cycle > 0.5

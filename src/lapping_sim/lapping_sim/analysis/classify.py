@@ -6,6 +6,7 @@ Rules, in order:
   no separation over the window                  -> NO_SEPARATION (linear, periodic motion)
   fewer than min_strobes strobes                  -> INSUFFICIENT_DATA
   a period n <= max_period in the strobe series   -> PERIODIC_IMPACTS, period n
+  (the two periodic verdicts estimate no Lyapunov exponent: NaN)
   fewer than zero_one_min_strobes strobes         -> INSUFFICIENT_DATA
   0-1 test K > chaotic_above (Lyapunov > 0 supports) -> CHAOTIC
   K < regular_below                               -> QUASI_PERIODIC (regular, no period <= max)
@@ -39,6 +40,7 @@ REGIME_QUASI_PERIODIC = 3
 REGIME_CHAOTIC = 4
 REGIME_TRANSIENT = 5
 SPARSE_SAMPLES_PER_IMPACT = 10.0   # below: impact counts from samples are likely too low
+NOT_ESTIMATED = 'Lyapunov not estimated: the motion is periodic'
 
 REGIME_NAMES = {REGIME_INSUFFICIENT_DATA: 'insufficient data',
                 REGIME_NO_SEPARATION: 'no separation',
@@ -154,14 +156,12 @@ def classify(x: ArrayLike, force: ArrayLike, sample_period: float, strobe_x: Arr
                                              settings.period_absolute_tolerance,
                                              settings.period_min_repeats)
         build.period = period_result.period
-    build.lyapunov, source = _lyapunov(xs, dt, px, t_strobe, settings)
-    if build.lyapunov is not None:
-        est = build.lyapunov
-        build.note(f'Lyapunov {est.exponent:.3g} 1/s (R^2 {est.fit_quality:.2f}, divergence '
-                   f'growth {est.growth:.2f} nats, Rosenstein on {source})')
 
+    # A periodic motion's largest exponent is not positive, and Rosenstein's fit on it
+    # measures only noise: no exponent is estimated for the periodic verdicts.
     if contact.contact_type == CONTACT_NONE:
         sure = 0.99 if contact.source == 'counts' else 0.9
+        build.note(NOT_ESTIMATED)
         return build.done(REGIME_NO_SEPARATION, sure, 'no separation: linear, periodic motion')
     if px.size < settings.min_strobes or period_result is None:
         return build.insufficient(f'{px.size} strobes, need {settings.min_strobes} for a verdict')
@@ -169,8 +169,14 @@ def classify(x: ArrayLike, force: ArrayLike, sample_period: float, strobe_x: Arr
         repeats = px.size // period_result.period
         build.note(f'period {period_result.period} strobes ({repeats} repeats, deviation '
                    f'{period_result.deviation:.2g} of tolerance)')
+        build.note(NOT_ESTIMATED)
         return build.done(REGIME_PERIODIC_IMPACTS, min(0.99, max(0.5, 1.0 - 1.0 / repeats)),
                           'periodic with impacts')
+    build.lyapunov, source = _lyapunov(xs, dt, px, t_strobe, settings)
+    if build.lyapunov is not None:
+        est = build.lyapunov
+        build.note(f'Lyapunov {est.exponent:.3g} 1/s (R^2 {est.fit_quality:.2f}, divergence '
+                   f'growth {est.growth:.2f} nats, Rosenstein on {source})')
     build.note(f'no period <= {settings.max_period} in {px.size} strobes (closest '
                f'{period_result.closest}, deviation {period_result.deviation:.3g} x tolerance)')
     if px.size < settings.zero_one_min_strobes:
