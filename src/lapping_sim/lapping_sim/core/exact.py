@@ -64,9 +64,9 @@ from numba import njit
 from .kernel import (K_REGION, K_STEP, N_FLOAT_STATS, N_INT_STATS, S_LOG_GROWTH,
                      S_TANGENT_U, S_TANGENT_V, S_U, S_V, SAMPLE_ROWS, STATUS_BAD_ARGUMENT,
                      STATUS_NONFINITE, STATUS_OK, STROBE_ROWS, TE_PARABOLIC, TE_SINE, TWO_PI,
-                     C_BACKLASH, C_EPS, C_FA, C_FM, C_FORCE_SCALE, C_MESH_CYCLES, C_NU, C_OMEGA,
+                     C_EPS, C_FA, C_FM, C_MESH_CYCLES, C_NU, C_OMEGA,
                      C_STEP, C_ULTRASONIC_CYCLES, C_WN, C_ZETA, cycle_phase, cos_sin_at,
-                     finish_samples, record_sample, record_strobe, renormalised, write_back, crossed)
+                     record_sample, record_strobe, renormalised, write_back, crossed)
 
 MAX_CROSSINGS_PER_STEP = 16
 MAX_DEPTH = 48                # halvings of a step before an undecided interval is accepted
@@ -653,9 +653,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     zeta = coefficients[C_ZETA]
     two_zeta = 2.0 * zeta
     eps = coefficients[C_EPS]
-    b = coefficients[C_BACKLASH]
     w_n = coefficients[C_WN]
-    force_scale = coefficients[C_FORCE_SCALE]
     cycles_a = coefficients[C_ULTRASONIC_CYCLES]
     cycles_e = coefficients[C_MESH_CYCLES]
     damped = math.sqrt(max(0.0, 1.0 - zeta * zeta))
@@ -1141,7 +1139,6 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             done += ran
             settled_steps += ran
 
-    finish_samples(samples, n_samples, b, b * w_n, force_scale)
     write_back(state, clock, float_stats, int_stats, x, v, tu, tv, log_growth, k, region,
                (peak, sum_sq, min_x, max_x), (drive, back, n_samples, n_strobes, done))
     int_stats[I_EVALUATIONS] = evaluations

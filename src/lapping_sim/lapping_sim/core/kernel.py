@@ -47,13 +47,11 @@ C_FA = 3              # Fa, non-dimensional ultrasonic force amplitude
 C_FM = 4              # Fm, non-dimensional mean force
 C_ZETA = 5            # damping ratio
 C_EPS = 6             # TE amplitude / b
-C_BACKLASH = 7        # b, m
-C_WN = 8              # w_n, rad/s
-C_FORCE_SCALE = 9     # b k_m, N
-C_ULTRASONIC_CYCLES = 10  # ultrasonic cycles per step, Omega h / (2 pi)
-C_MESH_CYCLES = 11        # mesh cycles per step, nu h / (2 pi)
-C_STROBE_CYCLES = 12      # strobe periods per step (used where strobes are not on steps)
-N_COEFFICIENTS = 13
+C_WN = 7              # w_n, rad/s
+C_ULTRASONIC_CYCLES = 8   # ultrasonic cycles per step, Omega h / (2 pi)
+C_MESH_CYCLES = 9         # mesh cycles per step, nu h / (2 pi)
+C_STROBE_CYCLES = 10      # strobe periods per step (used where strobes are not on steps)
+N_COEFFICIENTS = 11
 
 # Slots of the float state array.
 S_U = 0               # u = x + e/b
@@ -69,8 +67,9 @@ K_REGION = 1          # -1 back flank in contact, 0 in the gap, +1 drive flank i
 N_CLOCK = 2
 
 # Rows of the sample buffer.
-SAMPLE_ROWS = 6       # x, x', W, deflection (m), deflection rate (m/s), force (N); no time:
-                      # it follows from the step index (Chunk.time)
+SAMPLE_ROWS = 3       # x, x', W: the dimensional forms are these scaled, made when asked
+                      # (Chunk.deflection ...); no time: it follows from the step index
+                      # (Chunk.time). Half the rows halved an exact 0 N m chunk's 480 kB.
 STROBE_ROWS = 3       # t (s), x, x'
 
 # Slots of the statistics arrays.
@@ -154,8 +153,7 @@ def region_of(x: float) -> int:
 
 @njit(cache=True, inline='always')
 def record_sample(samples, n, x, x_dot, w):
-    """Column n of the sample buffer (SAMPLE_ROWS): x, x' and W; finish_samples adds the
-    dimensional forms once the loop is done."""
+    """Column n of the sample buffer (SAMPLE_ROWS): x, x' and W."""
     samples[0, n] = x
     samples[1, n] = x_dot
     samples[2, n] = w
@@ -167,16 +165,6 @@ def record_strobe(strobes, n, t, x, x_dot):
     strobes[0, n] = t
     strobes[1, n] = x
     strobes[2, n] = x_dot
-
-
-@njit(cache=True, inline='always')
-def finish_samples(samples, n_samples, b, rate_scale, force_scale):
-    """Rows 3-5 of the first n_samples columns: deflection (m), its rate (m/s, rate_scale
-    = b w_n), force (N). Out of the step loop, where they cost three stores per sample."""
-    for n in range(n_samples):
-        samples[3, n] = samples[0, n] * b
-        samples[4, n] = samples[1, n] * rate_scale
-        samples[5, n] = samples[2, n] * force_scale
 
 
 @njit(cache=True, inline='always')
@@ -356,9 +344,7 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
     zeta = coefficients[C_ZETA]
     two_zeta = 2.0 * zeta
     eps = coefficients[C_EPS]
-    b = coefficients[C_BACKLASH]
     w_n = coefficients[C_WN]
-    force_scale = coefficients[C_FORCE_SCALE]
 
     u = state[S_U]
     v = state[S_V]
@@ -507,7 +493,6 @@ def advance(state, clock, coefficients, te_kind, steps_per_strobe, steps_per_mes
                 if with_tangent:
                     tu, tv, log_growth = renormalised(tu, tv, log_growth)
 
-    finish_samples(samples, n_samples, b, b * w_n, force_scale)
     write_back(state, clock, float_stats, int_stats, u, v, tu, tv, log_growth, k, region,
                (peak, sum_sq, min_x, max_x), (drive, back, n_samples, n_strobes, done))
     return status

@@ -9,7 +9,8 @@ with the closed-form evaluations each did per impact (the kernels' own count), a
 step of this tree's kernel the share of steps off the fast path, the crossings and the
 segments whose interior extremum it searched.
 REV's core package is taken from git into a temporary package of its own, so its
-exact.py runs with the kernel.py helpers of REV.
+exact.py runs with the kernel.py helpers of REV, on coefficients its own rig made (their
+slots may differ between revisions; the state's and clock's do not).
 """
 
 from __future__ import annotations
@@ -37,9 +38,9 @@ CORE = 'src/lapping_sim/lapping_sim/core'
 
 
 def exact_at(rev: str, root: Path):
-    """core/exact.py as of git revision rev, with the rest of that revision's core package,
-    unpacked under root; its numba cache goes there too, so that it goes with root (its
-    path is new in every run: a cache beside this tree's would only pile up)."""
+    """core/exact.py and core/rig.py as of git revision rev, with the rest of that revision's
+    core package, unpacked under root; its numba cache goes there too, so that it goes with
+    root (its path is new in every run: a cache beside this tree's would only pile up)."""
     repo = Path(__file__).resolve().parents[4]
     archive = subprocess.run(['git', '-C', str(repo), 'archive', rev, CORE], check=True,
                              capture_output=True).stdout
@@ -54,12 +55,12 @@ def exact_at(rev: str, root: Path):
     cache_dir = numba.config.CACHE_DIR
     numba.config.CACHE_DIR = str(root / 'numba_cache')   # read as the kernels are declared
     try:
-        return importlib.import_module(name + '.exact')
+        return importlib.import_module(name + '.exact'), importlib.import_module(name + '.rig')
     finally:
         numba.config.CACHE_DIR = cache_dir
 
 
-def compare(other, amplitude: float, seconds: float,
+def compare(other, other_rig, amplitude: float, seconds: float,
             rounds: int) -> tuple[float, float, float, float, tuple[float, float, float]]:
     """Simulated s per wall s of A (other) and B (this tree), the closed-form evaluations
     per impact of each (NaN without impacts), and B's work per step: the share of steps
@@ -67,6 +68,9 @@ def compare(other, amplitude: float, seconds: float,
     rig = LappingRig(load_preset())
     rig.amplitude = amplitude
     rig.advance(rig.steps_for(0.02))
+    theirs = other_rig.LappingRig(rig.params)
+    theirs.amplitude = amplitude
+    theirs.advance(0)     # sets the amplitude's slot
     n, g = rig.steps_for(seconds), rig.grid
     # kernels before e31e7c3 kept a time row (7 sample rows): a buffer that tall serves both
     samples, strobes, floats, _ = kernel.new_buffers(
@@ -76,8 +80,8 @@ def compare(other, amplitude: float, seconds: float,
     times: dict[str, list[float]] = {'this': [], 'other': []}
     work: dict[str, float] = {}
     for _ in range(rounds):
-        for name, module in (('other', other), ('this', exact)):
-            state, clock, coefficients = rig._state.copy(), rig._clock.copy(), rig._coefficients.copy()
+        for name, module, made in (('other', other, theirs), ('this', exact, rig)):
+            state, clock, coefficients = rig._state.copy(), rig._clock.copy(), made._coefficients.copy()
             start = time.perf_counter()
             module.advance_exact(state, clock, coefficients, rig._te_code, g.strobe_steps,
                                  g.mesh_steps, n, 1, False, samples, strobes, floats, counts)
@@ -100,10 +104,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--rounds', type=int, default=5)
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix='kernel_ab_') as root:
-        other = exact_at(args.rev, Path(root))
+        other, other_rig = exact_at(args.rev, Path(root))
         for amplitude in args.amplitude:
             a, b, work_a, work_b, (slow, crossings, searches) = compare(
-                other, amplitude, args.seconds, args.rounds)
+                other, other_rig, amplitude, args.seconds, args.rounds)
             print(f'T_a={amplitude:g} N m: A ({args.rev}) {a:.1f}, B (this tree) {b:.1f} '
                   f'simulated s per wall s, B/A {b / a:.2f}; closed-form evaluations per '
                   f'impact A {work_a:.2f}, B {work_b:.2f}', flush=True)

@@ -86,9 +86,9 @@ class Chunk(NamedTuple):
     x: np.ndarray                 # delta / b
     x_dot: np.ndarray             # dx/dtau
     force_nondim: np.ndarray      # W = 2 zeta x' + f(x)
-    deflection: np.ndarray        # delta, m
-    deflection_rate: np.ndarray   # d delta / dt, m/s
-    force: np.ndarray             # W_d, N
+    backlash: float               # b, m: deflection = x b
+    rate_scale: float             # b w_n, m/s: deflection rate = x' b w_n
+    force_scale: float            # b k_m, N: force = W b k_m
     strobe_time: np.ndarray       # s
     strobe_x: np.ndarray
     strobe_x_dot: np.ndarray
@@ -108,6 +108,22 @@ class Chunk(NamedTuple):
         kernels keep no time row; a consumer that wants only the first has first_time)."""
         steps = self.first_sample_step + self.decimation * np.arange(self.x.size)
         return steps * self.step_seconds
+
+    @property
+    def deflection(self) -> np.ndarray:
+        """delta, m, at the samples (made on each access, as the other two below: a kernel
+        that wrote them took longer, and most chunks are dropped or read once)."""
+        return self.x * self.backlash
+
+    @property
+    def deflection_rate(self) -> np.ndarray:
+        """d delta / dt, m/s."""
+        return self.x_dot * self.rate_scale
+
+    @property
+    def force(self) -> np.ndarray:
+        """W_d, N."""
+        return self.force_nondim * self.force_scale
 
     @property
     def first_time(self) -> float:
@@ -140,9 +156,7 @@ class LappingRig:
         self._coefficients[kernel.C_FM] = d.mean_force
         self._coefficients[kernel.C_ZETA] = params.damping_ratio
         self._coefficients[kernel.C_EPS] = d.te_ratio
-        self._coefficients[kernel.C_BACKLASH] = params.backlash
         self._coefficients[kernel.C_WN] = d.natural_angular_frequency
-        self._coefficients[kernel.C_FORCE_SCALE] = d.force_scale
         self._coefficients[kernel.C_ULTRASONIC_CYCLES] = params.ultrasonic_frequency * self.grid.step_seconds
         self._coefficients[kernel.C_MESH_CYCLES] = params.mesh_frequency * self.grid.step_seconds
         self._coefficients[kernel.C_STROBE_CYCLES] = 1.0 / self.grid.steps_per_strobe
@@ -261,8 +275,8 @@ class LappingRig:
             first_step=first_step, steps=done, amplitude=self.amplitude,
             first_sample_step=first_step + decimation - first_step % decimation,
             decimation=decimation, step_seconds=self.grid.step_seconds,
-            x=s[0], x_dot=s[1], force_nondim=s[2], deflection=s[3], deflection_rate=s[4],
-            force=s[5],
+            x=s[0], x_dot=s[1], force_nondim=s[2], backlash=b,
+            rate_scale=b * self.derived.natural_angular_frequency, force_scale=scale,
             strobe_time=strobes[0, :n_strobes], strobe_x=strobes[1, :n_strobes],
             strobe_x_dot=strobes[2, :n_strobes],
             peak_force=float_stats[kernel.F_PEAK] * scale,
