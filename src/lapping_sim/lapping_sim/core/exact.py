@@ -209,8 +209,14 @@ def _phases_on(t, ca, sa, ce, se, omega, nu, nodes, nodes_per_length):
 @njit(cache=True)
 def _node_table(h, n_nodes, zeta, damped, omega, nu):
     """Per node j h / n_nodes of a step: its offset, the gap's and the contact's
-    transitions (columns 1-6, 7-12) and both rotations (13-16)."""
+    transitions (columns 1-6, 7-12) and both rotations (13-16). The rotations by one
+    spacing's, node after node (off by a few ulps at the last node): the table is made on
+    every call, and 88 calls of cos and sin were a third of its time."""
     nodes = np.empty((n_nodes + 1, 17))
+    spacing = h / n_nodes
+    turn_ca, turn_sa = math.cos(omega * spacing), math.sin(omega * spacing)
+    turn_ce, turn_se = math.cos(nu * spacing), math.sin(nu * spacing)
+    ca, sa, ce, se = 1.0, 0.0, 1.0, 0.0
     for j in range(n_nodes + 1):
         t = h * j / n_nodes
         nodes[j, 0] = t
@@ -218,8 +224,9 @@ def _node_table(h, n_nodes, zeta, damped, omega, nu):
             tr = _transition(contact, t, zeta, damped)
             for i in range(6):
                 nodes[j, (7 if contact else 1) + i] = tr[i]
-        nodes[j, 13], nodes[j, 14] = math.cos(omega * t), math.sin(omega * t)
-        nodes[j, 15], nodes[j, 16] = math.cos(nu * t), math.sin(nu * t)
+        nodes[j, 13], nodes[j, 14], nodes[j, 15], nodes[j, 16] = ca, sa, ce, se
+        ca, sa = ca * turn_ca - sa * turn_sa, sa * turn_ca + ca * turn_sa
+        ce, se = ce * turn_ce - se * turn_se, se * turn_ce + ce * turn_se
     return nodes
 
 

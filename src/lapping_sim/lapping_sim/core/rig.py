@@ -264,29 +264,30 @@ class LappingRig:
         if status == kernel.STATUS_BAD_ARGUMENT:
             raise IntegrationError(f'kernel refused its arguments (n_steps={n_steps}, '
                                    f'decimation={decimation})')
-        done = int(int_stats[kernel.I_STEPS])
-        n_samples, n_strobes = int(int_stats[kernel.I_SAMPLES]), int(int_stats[kernel.I_STROBES])
+        counts, floats = int_stats.tolist(), float_stats.tolist()   # Python numbers, at once
+        done = counts[kernel.I_STEPS]
+        n_samples, n_strobes = counts[kernel.I_SAMPLES], counts[kernel.I_STROBES]
         elapsed = done * self.grid.step_seconds
         lyap = ((self._log_growth() - growth_before) / elapsed
                 if lyapunov and elapsed > 0 else math.nan)
         b, scale = self.params.backlash, self.derived.force_scale
-        s = samples[:, :n_samples]
         return Chunk(
             first_step=first_step, steps=done, amplitude=self.amplitude,
             first_sample_step=first_step + decimation - first_step % decimation,
             decimation=decimation, step_seconds=self.grid.step_seconds,
-            x=s[0], x_dot=s[1], force_nondim=s[2], backlash=b,
+            x=samples[0, :n_samples], x_dot=samples[1, :n_samples],
+            force_nondim=samples[2, :n_samples], backlash=b,
             rate_scale=b * self.derived.natural_angular_frequency, force_scale=scale,
             strobe_time=strobes[0, :n_strobes], strobe_x=strobes[1, :n_strobes],
             strobe_x_dot=strobes[2, :n_strobes],
-            peak_force=float_stats[kernel.F_PEAK] * scale,
-            rms_force=math.sqrt(float_stats[kernel.F_SUM_SQUARES] / done) * scale if done else 0.0,
-            min_deflection=float_stats[kernel.F_MIN_X] * b if done else math.nan,
-            max_deflection=float_stats[kernel.F_MAX_X] * b if done else math.nan,
-            drive_side_impacts=int(int_stats[kernel.I_DRIVE_IMPACTS]),
-            back_side_impacts=int(int_stats[kernel.I_BACK_IMPACTS]),
+            peak_force=floats[kernel.F_PEAK] * scale,
+            rms_force=math.sqrt(floats[kernel.F_SUM_SQUARES] / done) * scale if done else 0.0,
+            min_deflection=floats[kernel.F_MIN_X] * b if done else math.nan,
+            max_deflection=floats[kernel.F_MAX_X] * b if done else math.nan,
+            drive_side_impacts=counts[kernel.I_DRIVE_IMPACTS],
+            back_side_impacts=counts[kernel.I_BACK_IMPACTS],
             lyapunov_exponent=lyap, status=int(status),
-            evaluations=int(int_stats[exact.I_EVALUATIONS]) if self._exact else 0)
+            evaluations=counts[exact.I_EVALUATIONS] if self._exact else 0)
 
     def _free_sample_buffer(self, columns: int) -> np.ndarray | None:
         """A pooled sample buffer of at least columns no chunk still holds, if the size
