@@ -37,8 +37,10 @@ sub-interval is certified free of crossings (its lower envelope stays off the
 boundary, or x is monotone there) or to hold exactly one, else it is halved.
 A certified crossing is located to round-off by Halley on the closed form,
 from the root of the cubic Hermite through the interval's ends, safeguarded by
-bisection; the step resumes in the new region, its rest mapped by the closed
-form. The tangent vector is mapped by the same homogeneous transitions (the
+bisection; once Halley's step lies where a bound on x^(7) puts the degree-6 Taylor
+polynomial at its last point within TAYLOR_TOLERANCE (derivatives from the equation),
+the root comes from the polynomial, with no further evaluation. The step resumes in
+the new region, its rest mapped by the closed form. The tangent vector is mapped by the same homogeneous transitions (the
 vector field is continuous at |x| = 1: no saltation).
 
 Per-chunk statistics: peak |W| and the extremes of x are exact to EXTREME_TOLERANCE:
@@ -74,6 +76,7 @@ MAX_SPLITS = 400              # halvings per segment (a budget: undecided beyond
 NODE_RHO = 0.05               # the most any motion turns (rad) over half a node spacing
 STACK = MAX_DEPTH + 2
 HALLEY_ACCEPT = 2e-6          # the last crossing step (of h) after which the root is taken
+TAYLOR_TOLERANCE = 1e-17      # remainder allowed to the degree-6 Taylor polynomial at a root
 SETTLED_SLACK = 1e-9          # round-off allowance of the settled-contact certificate
 NO_REGION = 2
 # An interior extremum is searched only where it could beat the running one by more than
@@ -316,6 +319,52 @@ def _hermite_root(ga, gb, sa, sb):
             break
         s = sn
     return s
+
+
+@njit(cache=True, inline='always')
+def _taylor_root(r, delta, xr, vr, phases, boundary, lo, hi, m7, forcing):
+    """The crossing near r + delta (delta: Halley's step from r, whose x, x' and phases are
+    known) as the root of x's degree-6 Taylor polynomial at r, its derivatives from the
+    equation: no further evaluation. Accepted when the bound m7 on |x^(7)| puts the
+    polynomial's x' (and so its x) within TAYLOR_TOLERANCE there and the root lies in
+    (lo, hi). Returns whether it was, the root, x' and the phases there."""
+    qca, qsa, qce, qse = phases
+    c, fa, te_force, omega, nu, two_zeta, kappa = forcing
+    x2 = c + fa * qsa + te_force * qse - two_zeta * vr - kappa * xr
+    x3 = fa * omega * qca + te_force * nu * qce - two_zeta * x2 - kappa * vr
+    x4 = -(fa * omega ** 2 * qsa + te_force * nu ** 2 * qse) - two_zeta * x3 - kappa * x2
+    x5 = -(fa * omega ** 3 * qca + te_force * nu ** 3 * qce) - two_zeta * x4 - kappa * x3
+    x6 = fa * omega ** 4 * qsa + te_force * nu ** 4 * qse - two_zeta * x5 - kappa * x4
+    c0, c1, c2, c3 = xr - boundary, vr, 0.5 * x2, x3 / 6.0
+    c4, c5, c6 = x4 / 24.0, x5 / 120.0, x6 / 720.0
+    d = delta
+    settled = False
+    slope = 0.0
+    for _ in range(4):
+        value = c0 + d * (c1 + d * (c2 + d * (c3 + d * (c4 + d * (c5 + d * c6)))))
+        slope = c1 + d * (2.0 * c2 + d * (3.0 * c3 + d * (4.0 * c4 + d * (5.0 * c5
+                                                                         + d * 6.0 * c6))))
+        if slope == 0.0:
+            break
+        dn = d - value / slope
+        if abs(dn - d) <= 1e-15 * abs(dn):
+            settled = True
+            d = dn
+            break
+        d = dn
+    d2 = d * d
+    root = r + d
+    if not (settled and m7 * d2 * d2 * d2 <= 720.0 * TAYLOR_TOLERANCE and lo < root < hi
+            and abs(omega * d) <= NODE_RHO and abs(nu * d) <= NODE_RHO):
+        return False, root, 0.0, qca, qsa, qce, qse
+    v_root = c1 + d * (2.0 * c2 + d * (3.0 * c3 + d * (4.0 * c4 + d * (5.0 * c5 + d * 6.0 * c6))))
+    rc, rs = _small_turn(omega * d)
+    rs *= omega * d
+    qca, qsa = qca * rc - qsa * rs, qsa * rc + qca * rs
+    rc, rs = _small_turn(nu * d)
+    rs *= nu * d
+    qce, qse = qce * rc - qse * rs, qse * rc + qce * rs
+    return True, root, v_root, qca, qsa, qce, qse
 
 
 @njit(cache=True, inline='always')
@@ -681,6 +730,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     forced3 = np.zeros(3)      # and of w^3 |H|, w^4 |H|, w^5 |H|: on its higher derivatives
     forced4 = np.zeros(3)
     forced5 = np.zeros(3)
+    forced7 = np.zeros(3)      # and w^7 |H|: the Taylor polynomial's remainder at a root
     full = np.zeros((3, 6))
     settled = np.full(3, -1.0)   # a contact's margin off its boundary, for the homogeneous part
     for ri in range(3):
@@ -703,6 +753,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                        + nu ** 4 * math.hypot(her[ri], hei[ri]))
         forced5[ri] = (omega ** 5 * math.hypot(har[ri], hai[ri])
                        + nu ** 5 * math.hypot(her[ri], hei[ri]))
+        forced7[ri] = (omega ** 7 * math.hypot(har[ri], hai[ri])
+                       + nu ** 7 * math.hypot(her[ri], hei[ri]))
         if ri != 1:
             settled[ri] = ((ri - 1.0) * const[ri] - 1.0 - math.hypot(har[ri], hai[ri])
                            - math.hypot(her[ri], hei[ri]) - SETTLED_SLACK)
@@ -900,6 +952,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     # certify [0, length] left to right; find the first crossing
                     root = -1.0
                     r_seen = 0.0     # where Halley last evaluated: x, x' and phases there
+                    m7 = -1.0        # bound on |x^(7)| over the segment, once needed
+                    polished = False   # the root from the Taylor polynomial: x', phases there
+                    pv = pca_ = psa_ = pce_ = pse_ = 0.0
                     xr = vr = qca = qsa = qce = qse = 0.0
                     boundary = 0.0
                     # the common case first: the whole segment certified at once
@@ -962,6 +1017,25 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                         rn = 0.5 * (lo + hi)
                                     if not (lo < rn < hi):
                                         rn = 0.5 * (lo + hi)
+                                    elif rate != 0.0 and abs(rn - r) > HALLEY_ACCEPT * h:
+                                        # near enough, the root to round-off from the Taylor
+                                        # polynomial at r, without a further evaluation
+                                        if m7 < 0.0:
+                                            if contact:
+                                                dx, dv = hom2, hom3
+                                                for _ in range(5):
+                                                    dx, dv = dv, -dx - two_zeta * dv
+                                                m7 = math.sqrt(dx * dx + dv * dv) + forced7[ri]
+                                            else:
+                                                m7 = two_zeta ** 5 * (m - forced[ri]) + forced7[ri]
+                                        polished, polished_root, pv, pca_, psa_, pce_, pse_ = (
+                                            _taylor_root(r, rn - r, xr, vr, (qca, qsa, qce, qse),
+                                                         boundary, lo, hi, m7,
+                                                         (const[ri], fa, te_force, omega, nu,
+                                                          two_zeta, kappa)))
+                                        if polished:
+                                            r = polished_root
+                                            break
                                     # cubic convergence: a step below HALLEY_ACCEPT h leaves
                                     # an error of order its cube after it
                                     if abs(rn - r) <= HALLEY_ACCEPT * h or hi - lo <= 4e-16 * h:
@@ -988,7 +1062,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                         t_end, x_end, v_end = length, xe, ve
                     else:
                         shift = root - r_seen
-                        if abs(shift) <= HALLEY_ACCEPT * h:
+                        if polished:
+                            vr, rca, rsa, rce, rse = pv, pca_, psa_, pce_, pse_
+                        elif abs(shift) <= HALLEY_ACCEPT * h:
                             # Halley's last step is below HALLEY_ACCEPT h: x' and the phases at
                             # the root follow from the last evaluation to O(shift^3), round-off
                             acc = (const[ri] + fa * qsa + te_force * qse - two_zeta * vr
