@@ -172,13 +172,13 @@ def classify(x: ArrayLike, force: ArrayLike, sample_period: float, strobe_x: Arr
         build.note(NOT_ESTIMATED)
         return build.done(REGIME_PERIODIC_IMPACTS, min(0.99, max(0.5, 1.0 - 1.0 / repeats)),
                           'periodic with impacts')
+    build.note(f'no period <= {settings.max_period} in {px.size} strobes (closest '
+               f'{period_result.closest}, deviation {period_result.deviation:.3g} x tolerance)')
     build.lyapunov, source = _lyapunov(xs, dt, px, t_strobe, settings)
     if build.lyapunov is not None:
         est = build.lyapunov
         build.note(f'Lyapunov {est.exponent:.3g} 1/s (R^2 {est.fit_quality:.2f}, divergence '
                    f'growth {est.growth:.2f} nats, Rosenstein on {source})')
-    build.note(f'no period <= {settings.max_period} in {px.size} strobes (closest '
-               f'{period_result.closest}, deviation {period_result.deviation:.3g} x tolerance)')
     if px.size < settings.zero_one_min_strobes:
         return build.insufficient(f'0-1 test needs {settings.zero_one_min_strobes} strobes')
 

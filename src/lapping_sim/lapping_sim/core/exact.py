@@ -40,8 +40,9 @@ from the root of the cubic Hermite through the interval's ends, safeguarded by
 bisection; once Halley's step lies where a bound on x^(7) puts the degree-6 Taylor
 polynomial at its last point within TAYLOR_TOLERANCE (derivatives from the equation),
 the root comes from the polynomial, with no further evaluation. The step resumes in
-the new region, its rest mapped by the closed form. The tangent vector is mapped by the same homogeneous transitions (the
-vector field is continuous at |x| = 1: no saltation).
+the new region, its rest mapped by the closed form. The tangent vector is mapped by
+the same homogeneous transitions (the vector field is continuous at |x| = 1: no
+saltation).
 
 Per-chunk statistics: peak |W| and the extremes of x are exact to EXTREME_TOLERANCE:
 where the bound says a segment could beat the running extreme by more and x' (for x) or
@@ -81,8 +82,8 @@ SETTLED_SLACK = 1e-9          # round-off allowance of the settled-contact certi
 NO_REGION = 2
 # An interior extremum is searched only where it could beat the running one by more than
 # this (non-dimensional: of b for x, of k_m b for W): a periodic motion's every turn
-# equals the last to round-off, which no bound can rule out, and a search per turn cost
-# 15 % of the 0 N m run. The states themselves are exact to about 1e-13 over a chunk.
+# equals the last to round-off, which no bound can rule out, and a search per turn took
+# a fifth of the 0 N m run. The states themselves are exact to about 1e-13 over a chunk.
 EXTREME_TOLERANCE = 1e-12
 # Phases are computed exactly (Dekker's product and two sincos) every
 # RESYNC_EXACT_STEPS steps and rotated in between; the rotations drift by about 5e-15 over

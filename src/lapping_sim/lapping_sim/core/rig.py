@@ -74,8 +74,9 @@ def step_grid(p: RigParameters, d: Derived,
 
 class Chunk(NamedTuple):
     """What one call of LappingRig.advance produced. Forces in N, deflections in m.
-    Immutable; a named tuple rather than a frozen dataclass, whose construction cost a
-    sixth of a 0.1 s exact chunk at 0 N m (measured: 17 against 6 us)."""
+    Immutable; a named tuple rather than a frozen dataclass, which took 17 us to build
+    against 6 us side by side (1.2 us for the tuple when the machine is quick), next to
+    the 0.1 s chunk's 140 us of kernel at 0 N m."""
 
     first_step: int
     steps: int
