@@ -129,7 +129,11 @@ def profile_chunk(amplitude, seconds=0.5, rounds=5):
     rig = LappingRig(load_preset())
     rig.amplitude = amplitude
     decimation, steps = rig.decimation_for(DEFAULT_PUBLISH_SAMPLE_RATE), rig.steps_for(seconds)
-    rig.advance(steps, decimation)
+    # one untimed round: the first messages of a process cost several times a later one's
+    # (measured 2.28 against 0.32 to 0.48 ms), which no node pays per chunk
+    for message in chunk_messages(rig.advance(steps, decimation), 1,
+                                  decimation * rig.grid.step_seconds, 'rig', rig.time):
+        serialize_message(message)
     times = []
     for _ in range(rounds):
         t0 = time.perf_counter()
