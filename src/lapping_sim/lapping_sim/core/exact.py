@@ -554,15 +554,22 @@ def _contact_w_rate(c, x, v, sa, se, fa, te_force, two_zeta):
 
 
 @njit(cache=True, inline='always')
+def _pair_on(dx, dv, two_zeta, n):
+    """A contact's homogeneous derivative pair (y, y') taken n derivatives on, from the
+    equation y'' = -y - 2 zeta y'. Each such pair is itself a solution, whose norm only
+    decays: its norm now bounds |y| from now on."""
+    for _ in range(n):
+        dx, dv = dv, -dx - two_zeta * dv
+    return dx, dv
+
+
+@njit(cache=True, inline='always')
 def _contact_bounds45(hom2, hom3, two_zeta):
     """Bounds on |x^(4)| and |x^(5)| of a contact's homogeneous part from now on, from its
-    x'' and x^(3) now: each derivative pair of it is itself a solution, whose norm only
-    decays."""
-    dx, dv = hom2, hom3
-    for _ in range(2):
-        dx, dv = dv, -dx - two_zeta * dv
+    x'' and x^(3) now (see _pair_on)."""
+    dx, dv = _pair_on(hom2, hom3, two_zeta, 2)
     m4 = math.sqrt(dx * dx + dv * dv)
-    dx, dv = dv, -dx - two_zeta * dv
+    dx, dv = _pair_on(dx, dv, two_zeta, 1)
     return m4, math.sqrt(dx * dx + dv * dv)
 
 
@@ -1023,9 +1030,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                         # polynomial at r, without a further evaluation
                                         if m7 < 0.0:
                                             if contact:
-                                                dx, dv = hom2, hom3
-                                                for _ in range(5):
-                                                    dx, dv = dv, -dx - two_zeta * dv
+                                                dx, dv = _pair_on(hom2, hom3, two_zeta, 5)
                                                 m7 = math.sqrt(dx * dx + dv * dv) + forced7[ri]
                                             else:
                                                 m7 = two_zeta ** 5 * (m - forced[ri]) + forced7[ri]
