@@ -79,6 +79,45 @@ def test_a_quiet_rig_runs_on_the_exact_kernels_settled_path(regimes, with_tangen
     assert counts[exact.I_CROSSINGS] == 0
 
 
+def test_the_septic_screen_is_exact_for_a_septic_and_within_its_remainder_for_a_sine():
+    """_septic_peak interpolates f and three derivatives at both ends: a polynomial of
+    degree 7 is its own interpolant (its maximum found from above, to 1e-8), and for
+    A sin(w t + p) the maximum A lies within A w^8 (L / 2)^8 / 8! of it."""
+    f = np.polynomial.Polynomial([0.3, 0.9, -1.1, 0.2, 0.05, -0.02, 0.004, -0.0007])
+    for length in (1.0, 1.6):
+        assert f.deriv()(0.0) > 0.0 > f.deriv()(length)
+        ends = [f.deriv(k)(tau) if k else f(tau) for tau in (0.0, length) for k in range(4)]
+        turns = [r.real for r in f.deriv().roots() if abs(r.imag) < 1e-12 and 0 < r.real < length]
+        assert len(turns) == 1
+        # from above: three Newton steps, then twice the quadratic model's correction
+        assert 0.0 <= exact._septic_peak(*ends, length) - f(turns[0]) < 1e-8
+    for amplitude, w, phase, length in [(0.3, 0.7, 0.4, 1.877), (1.0, 1.0, -0.2, 2.5)]:
+        derivs = [amplitude * w ** k * math.sin(w * tau + phase + k * math.pi / 2)
+                  for tau in (0.0, length) for k in range(4)]
+        bound = amplitude * w ** 8 * (length / 2) ** 8 / math.factorial(8)
+        peak = exact._septic_peak(*derivs, length)
+        assert abs(peak - amplitude) <= bound
+        assert abs(peak - amplitude) > 1e-3 * bound   # not exact: the bound is what holds
+
+
+def test_the_septic_screen_leaves_few_extremum_searches_at_10_n_m(regimes):
+    """At 10 N m (an impact per ultrasonic cycle) the cubic screen leaves nearly every turn
+    of x and W to a search (measured 0.177 per step); the septic rules out all but the turns
+    within about 5e-6 b of the running extremes (0.020 per step)."""
+    rig = LappingRig(regimes.replace(integrator='exact'))
+    rig.amplitude = 10.0
+    rig.advance(rig.steps_for(0.05))
+    n, g = rig.steps_for(0.1), rig.grid
+    samples, strobes, floats, counts = kernel.new_buffers(
+        n, 1, g.strobe_steps, 1.0 / g.steps_per_strobe, int_slots=exact.N_EXACT_INT_STATS)
+    status = exact.advance_exact(rig._state, rig._clock, rig._coefficients, rig._te_code,
+                                 g.strobe_steps, g.mesh_steps, n, 1, False, samples,
+                                 strobes, floats, counts)
+    assert status == kernel.STATUS_OK
+    assert counts[exact.I_CROSSINGS] > 0.4 * n
+    assert 0 < counts[exact.I_SEARCHES] < 0.05 * n
+
+
 def test_a_pooled_sample_buffer_is_reused_only_once_no_chunk_holds_it(regimes):
     rig = LappingRig(regimes)
     rig.amplitude = 16.5

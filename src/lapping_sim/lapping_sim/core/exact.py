@@ -45,11 +45,12 @@ the same homogeneous transitions (the vector field is continuous at |x| = 1: no
 saltation).
 
 Per-chunk statistics: peak |W| and the extremes of x are exact to EXTREME_TOLERANCE:
-where the bound says a segment could beat the running extreme by more and x' (for x) or
-W' = 2 zeta x'' + x' (for W, in contact) changes sign in it, the interior
-extremum is located by Halley's iteration on the closed form (its derivatives
-from the equation), the value taken from the cubic at the last point. The sum
-of W^2 (RMS) is taken at step ends.
+where x' (for x) or W' = 2 zeta x'' + x' (for W, in contact) changes sign in a segment
+and neither screen (the cubic Hermite through its ends, then the septic through their
+first three derivatives, each within its remainder) rules out that its interior
+extremum beats the running one by more, that extremum is located by Halley's iteration
+on the closed form (its derivatives from the equation), the value taken from the cubic at
+the last point. The sum of W^2 (RMS) is taken at step ends.
 
 Conventions as kernel.advance: flat arrays, status codes, no exceptions; the
 state slots S_U, S_V hold x and x' here (not u = x + eps). No FMA contraction: one
@@ -608,6 +609,94 @@ def _turn_cannot_count(turn_x, turn_w, x, v, xe, ve, w0, w1, region, c, h, phase
 
 
 @njit(cache=True, inline='always')
+def _septic_peak(f0, f1, f2, f3, g0, g1, g2, g3, length):
+    """The septic Hermite P of f and its first three derivatives at both ends of an
+    interval (f0..f3 at its start, g0..g3 at its end; f' from > 0 to < 0) at its maximum
+    inside, found from the chord root of f' by three Newton steps on P' and corrected by
+    what P' and P'' there say is left. With a bound M on |f^(8)|, f's interior maximum lies
+    within M (length / 2)^8 / 8! of it (the interpolation's remainder), granted one turn,
+    as every screen here. NaN if the maximum is not found (the caller then searches)."""
+    l2 = length * length
+    t0, t1, t2, t3 = f0, length * f1, 0.5 * l2 * f2, l2 * length * f3 / 6.0
+    # P = t0 + t1 u + t2 u^2 + t3 u^3 + u^4 (a0 + a1 u + a2 u^2 + a3 u^3) on u in [0, 1]:
+    # the end conditions leave a 4 x 4 system in a0..a3, inverted once (exact rationals)
+    r0 = g0 - (t0 + t1 + t2 + t3)
+    r1 = length * g1 - (t1 + 2.0 * t2 + 3.0 * t3)
+    r2 = l2 * g2 - (2.0 * t2 + 6.0 * t3)
+    r3 = l2 * length * g3 - 6.0 * t3
+    a0 = 35.0 * r0 - 15.0 * r1 + 2.5 * r2 - r3 / 6.0
+    a1 = -84.0 * r0 + 39.0 * r1 - 7.0 * r2 + 0.5 * r3
+    a2 = 70.0 * r0 - 34.0 * r1 + 6.5 * r2 - 0.5 * r3
+    a3 = -20.0 * r0 + 10.0 * r1 - 2.0 * r2 + r3 / 6.0
+    u = t1 / (t1 - length * g1)
+    d1 = d2 = 0.0
+    for newton in range(4):
+        d1 = t1 + u * (2.0 * t2 + u * (3.0 * t3 + u * (4.0 * a0 + u * (5.0 * a1 + u * (
+            6.0 * a2 + u * 7.0 * a3)))))
+        d2 = 2.0 * t2 + u * (6.0 * t3 + u * (12.0 * a0 + u * (20.0 * a1 + u * (
+            30.0 * a2 + u * 42.0 * a3))))
+        if not d2 < 0.0:
+            return math.nan
+        if newton == 3:
+            break
+        u -= d1 / d2
+        if not 0.0 < u < 1.0:
+            return math.nan
+    value = t0 + u * (t1 + u * (t2 + u * (t3 + u * (a0 + u * (a1 + u * (a2 + u * a3))))))
+    return value - d1 * d1 / d2
+
+
+@njit(cache=True, inline='always')
+def _septic_screen(need_x, need_w, ends, phases, forcing, hom, extremes):
+    """need_x and need_w once more, by the septic Hermite of x (of y = W + region = 2 zeta
+    x' + x) through the segment's ends, within its remainder: it rules a search out where
+    the interior extremum falls short of the running one by more than that (about 5e-6 b
+    over a whole contact step, against 1e-2 for the cubic). ends: x, x' at both ends and the
+    length; phases: at both ends; forcing: the region's constants; hom: the homogeneous
+    part's x'' and x^(3) at the start (a contact), or |x''| (the gap), and the forcing's
+    bounds on the 8th and 9th derivatives; extremes: the running ones."""
+    x, v, x_end, v_end, length = ends
+    ca, sa, ce, se, eca, esa, ece, ese = phases
+    c, fa, te_force, omega, nu, two_zeta, region = forcing
+    hom2, hom3, forced8, forced9 = hom
+    max_x, min_x, peak = extremes
+    kappa = 0.0 if region == 0 else 1.0
+    a0 = c + fa * sa + te_force * se - two_zeta * v - kappa * x
+    j0 = fa * omega * ca + te_force * nu * ce - two_zeta * a0 - kappa * v
+    q0 = -(fa * omega * omega * sa + te_force * nu * nu * se) - two_zeta * j0 - kappa * a0
+    a1 = c + fa * esa + te_force * ese - two_zeta * v_end - kappa * x_end
+    j1 = fa * omega * eca + te_force * nu * ece - two_zeta * a1 - kappa * v_end
+    q1 = -(fa * omega * omega * esa + te_force * nu * nu * ese) - two_zeta * j1 - kappa * a1
+    if region == 0:
+        m8 = two_zeta ** 6 * hom2
+        m9 = two_zeta * m8
+    else:
+        p, q = _pair_on(hom2, hom3, two_zeta, 6)
+        m8 = math.sqrt(p * p + q * q)
+        p, q = _pair_on(p, q, two_zeta, 1)
+        m9 = math.sqrt(p * p + q * q)
+    m8 += forced8
+    m9 += forced9
+    remainder = (0.5 * length) ** 8 / 40320.0
+    if need_x:
+        if v > 0.0:
+            top = _septic_peak(x, v, a0, j0, x_end, v_end, a1, j1, length)
+            need_x = not (top + m8 * remainder + 1e-13 <= max_x + EXTREME_TOLERANCE)  # NaN
+        else:
+            low = -_septic_peak(-x, -v, -a0, -j0, -x_end, -v_end, -a1, -j1, length)
+            need_x = not (low - m8 * remainder - 1e-13 >= min_x - EXTREME_TOLERANCE)
+    if need_w:
+        side = 1.0 if region == 1 else -1.0
+        top = _septic_peak(side * (two_zeta * v + x), side * (two_zeta * a0 + v),
+                           side * (two_zeta * j0 + a0), side * (two_zeta * q0 + j0),
+                           side * (two_zeta * v_end + x_end), side * (two_zeta * a1 + v_end),
+                           side * (two_zeta * j1 + a1), side * (two_zeta * q1 + j1), length)
+        reach = top - 1.0 + (two_zeta * m9 + m8) * remainder
+        need_w = not (reach + 1e-13 <= peak + EXTREME_TOLERANCE)
+    return need_x, need_w
+
+
+@njit(cache=True, inline='always')
 def _settled_steps(samples, strobes, rows, limit, floats, ints, region, with_tangent, const, fixed,
                    every, parabolic, turn):
     """Whole steps on from advance_exact's carried state in a settled contact (certified to
@@ -739,6 +828,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     forced4 = np.zeros(3)
     forced5 = np.zeros(3)
     forced7 = np.zeros(3)      # and w^7 |H|: the Taylor polynomial's remainder at a root
+    forced8 = np.zeros(3)      # and w^8 |H|, w^9 |H|: the septic screen's remainder
+    forced9 = np.zeros(3)
     full = np.zeros((3, 6))
     settled = np.full(3, -1.0)   # a contact's margin off its boundary, for the homogeneous part
     for ri in range(3):
@@ -763,6 +854,10 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                        + nu ** 5 * math.hypot(her[ri], hei[ri]))
         forced7[ri] = (omega ** 7 * math.hypot(har[ri], hai[ri])
                        + nu ** 7 * math.hypot(her[ri], hei[ri]))
+        forced8[ri] = (omega ** 8 * math.hypot(har[ri], hai[ri])
+                       + nu ** 8 * math.hypot(her[ri], hei[ri]))
+        forced9[ri] = (omega ** 9 * math.hypot(har[ri], hai[ri])
+                       + nu ** 9 * math.hypot(her[ri], hei[ri]))
         if ri != 1:
             settled[ri] = ((ri - 1.0) * const[ri] - 1.0 - math.hypot(har[ri], hai[ri])
                            - math.hypot(her[ri], hei[ri]) - SETTLED_SLACK)
@@ -1063,7 +1158,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             top += 1
                             st_a[top], st_b[top], st_xa[top], st_va[top] = a, mid, xa, va
                             st_xb[top], st_vb[top], st_d[top] = xm, vm, depth + 1
-                    rsa = rse = 0.0
+                    rca = rsa = rce = rse = 0.0
                     if root < 0.0:
                         t_end, x_end, v_end = length, xe, ve
                     else:
@@ -1146,6 +1241,15 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                     need_w = not (reach + 1e-13 <= peak + EXTREME_TOLERANCE)
                             else:
                                 need_w = w0 * region > 0.0
+                        if (need_x or need_w) and (at_step_end or root >= 0.0):
+                            need_x, need_w = _septic_screen(
+                                need_x, need_w, (x, v, x_end, v_end, t_end),
+                                (pca, psa, pce, pse) + ((ca1, sa1, ce1, se1) if at_step_end
+                                                        else (rca, rsa, rce, rse)),
+                                (const[ri], fa, te_force, omega, nu, two_zeta, region),
+                                (hom2, hom3, forced8[ri], forced9[ri]) if contact else
+                                (m - forced[ri], 0.0, forced8[ri], forced9[ri]),
+                                (max_x, min_x, peak))
                         if need_x or need_w:
                             searches += 1
                             max_x, min_x, peak, n_evaluated = _segment_extremes(
