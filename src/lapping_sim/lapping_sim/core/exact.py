@@ -1184,9 +1184,29 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                 hai[ri], her[ri], hei[ri], omega, nu, pca, psa, pce, pse, nodes,
                                 nodes_per_length)
                         t_end, x_end, v_end = root, boundary, vr
-                    # Exact extremes of x and |W| inside the segment, where the bound |x''| <= m
-                    # says they could beat the running ones: at the roots of x' and of W'.
-                    if t_end > 0.0:
+                    # Exact extremes of x and |W| inside the segment, at the roots of x' and of
+                    # W' = 2 zeta x'' + x' (in contact), where the screens below say they could
+                    # beat the running ones. The signs first: most segments turn neither.
+                    at_step_end = root < 0.0 and piece_end == h
+                    ends_known = at_step_end or root >= 0.0     # the end's phases
+                    if at_step_end:
+                        eca, esa, ece, ese = ca1, sa1, ce1, se1
+                    else:
+                        eca, esa, ece, ese = rca, rsa, rce, rse
+                    turn_x = (v > 0.0 > v_end) or (v < 0.0 < v_end)
+                    turn_w = False
+                    w0 = w1 = 0.0
+                    if contact:
+                        w0 = _contact_w_rate(const[ri], x, v, psa, pse, fa, te_force, two_zeta)
+                        if ends_known:
+                            w1 = _contact_w_rate(const[ri], x_end, v_end, esa, ese, fa, te_force,
+                                                 two_zeta)
+                            # a maximum of W on the drive flank, a minimum on the back flank
+                            turn_w = w0 * region > 0.0 > w1 * region
+                        else:
+                            turn_w = w0 * region > 0.0
+                    if t_end > 0.0 and (turn_x or turn_w):
+                        # the bound |x''| <= m first
                         slack = 0.125 * m * t_end * t_end
                         top_x = max(x, x_end) + slack
                         low_x = min(x, x_end) - slack
@@ -1198,12 +1218,13 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             top_w = -1.0 - low_x + two_zeta * speed
                         need_x = ((top_x > max_x + EXTREME_TOLERANCE and v > 0.0 > v_end)
                                   or (low_x < min_x - EXTREME_TOLERANCE and v < 0.0 < v_end))
+                        need_w = turn_w and top_w > peak + EXTREME_TOLERANCE
                         # tighter: the cubic Hermite through the ends, within its remainder
                         # (bounds on the 4th and 5th derivatives: in contact each derivative
                         # pair of the homogeneous part is itself a solution, whose norm only
                         # decays)
                         m4 = m5 = 0.0
-                        if need_x or top_w > peak + EXTREME_TOLERANCE:
+                        if need_x or need_w:
                             if contact:
                                 m4, m5 = _contact_bounds45(hom2, hom3, two_zeta)
                             else:
@@ -1211,41 +1232,25 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                                 m5 = two_zeta * m4
                             m4 += forced4[ri]
                             m5 += forced5[ri]
-                        rest = m4 * t_end ** 4 / 384.0 + 1e-13
+                        remainder = t_end ** 4 / 384.0
                         if need_x:
                             xh = _hermite_extreme(x, v, x_end, v_end, t_end)
+                            rest = m4 * remainder + 1e-13
                             if v > 0.0:
                                 need_x = not (xh + rest <= max_x + EXTREME_TOLERANCE)    # NaN: search
                             else:
                                 need_x = not (xh - rest >= min_x - EXTREME_TOLERANCE)
-                        need_w = False
-                        w0 = w1 = 0.0
-                        at_step_end = root < 0.0 and piece_end == h
-                        if top_w > peak + EXTREME_TOLERANCE:
-                            # an interior extremum of W needs W' = 2 zeta x'' + x' to change sign
-                            jerk_free = const[ri] - two_zeta * v - x
-                            w0 = two_zeta * (jerk_free + fa * psa + te_force * pse) + v
-                            if at_step_end or root >= 0.0:   # the end's phases are known
-                                esa, ese = (sa1, se1) if at_step_end else (rsa, rse)
-                                w1 = two_zeta * (const[ri] - two_zeta * v_end - x_end + fa * esa
-                                                 + te_force * ese) + v_end
-                                # a maximum of W on the drive flank, a minimum on the back flank
-                                need_w = w0 * region > 0.0 > w1 * region
-                                if need_w:
-                                    # y = W + region = 2 zeta x' + x, its 4th derivative
-                                    # bounded by 2 zeta m5 + m4
-                                    yh = _hermite_extreme(two_zeta * v + x, w0,
-                                                          two_zeta * v_end + x_end, w1, t_end)
-                                    reach = (abs(yh - region)
-                                             + (two_zeta * m5 + m4) * t_end ** 4 / 384.0)
-                                    need_w = not (reach + 1e-13 <= peak + EXTREME_TOLERANCE)
-                            else:
-                                need_w = w0 * region > 0.0
-                        if (need_x or need_w) and (at_step_end or root >= 0.0):
+                        if need_w and ends_known:
+                            # y = W + region = 2 zeta x' + x, its 4th derivative bounded by
+                            # 2 zeta m5 + m4
+                            yh = _hermite_extreme(two_zeta * v + x, w0, two_zeta * v_end + x_end,
+                                                  w1, t_end)
+                            reach = abs(yh - region) + (two_zeta * m5 + m4) * remainder
+                            need_w = not (reach + 1e-13 <= peak + EXTREME_TOLERANCE)
+                        if (need_x or need_w) and ends_known:
                             need_x, need_w = _septic_screen(
                                 need_x, need_w, (x, v, x_end, v_end, t_end),
-                                (pca, psa, pce, pse) + ((ca1, sa1, ce1, se1) if at_step_end
-                                                        else (rca, rsa, rce, rse)),
+                                (pca, psa, pce, pse, eca, esa, ece, ese),
                                 (const[ri], fa, te_force, omega, nu, two_zeta, region),
                                 (hom2, hom3, forced8[ri], forced9[ri]) if contact else
                                 (m - forced[ri], 0.0, forced8[ri], forced9[ri]),
