@@ -614,8 +614,8 @@ def _septic_peak(f0, f1, f2, f3, g0, g1, g2, g3, length):
     interval (f0..f3 at its start, g0..g3 at its end; f' from > 0 to < 0) at its maximum
     inside, found from the chord root of f' by three Newton steps on P' and corrected by
     what P' and P'' there say is left. With a bound M on |f^(8)|, f's interior maximum lies
-    within M (length / 2)^8 / 8! of it (the interpolation's remainder), granted one turn,
-    as every screen here. NaN if the maximum is not found (the caller then searches)."""
+    within M (length / 2)^8 / 8! of it (the interpolation's remainder). NaN where P may turn
+    more than once or the maximum is not found (the caller then searches)."""
     l2 = length * length
     t0, t1, t2, t3 = f0, length * f1, 0.5 * l2 * f2, l2 * length * f3 / 6.0
     # P = t0 + t1 u + t2 u^2 + t3 u^3 + u^4 (a0 + a1 u + a2 u^2 + a3 u^3) on u in [0, 1]:
@@ -628,6 +628,21 @@ def _septic_peak(f0, f1, f2, f3, g0, g1, g2, g3, length):
     a1 = -84.0 * r0 + 39.0 * r1 - 7.0 * r2 + 0.5 * r3
     a2 = 70.0 * r0 - 34.0 * r1 + 6.5 * r2 - 0.5 * r3
     a3 = -20.0 * r0 + 10.0 * r1 - 2.0 * r2 + r3 / 6.0
+    # one turn, certified: P''s Bernstein coefficients on [0, 1] change sign once (at most
+    # as many roots there as sign changes), so the maximum found is P's over the interval
+    c1, c2, c3, c4, c5, c6 = 2.0 * t2, 3.0 * t3, 4.0 * a0, 5.0 * a1, 6.0 * a2, 7.0 * a3
+    changes = 0
+    last = t1
+    for b in (t1 + c1 / 6.0, t1 + c1 / 3.0 + c2 / 15.0, t1 + 0.5 * c1 + 0.2 * c2 + 0.05 * c3,
+              t1 + c1 * (2.0 / 3.0) + 0.4 * c2 + 0.2 * c3 + c4 / 15.0,
+              t1 + c1 * (5.0 / 6.0) + c2 * (2.0 / 3.0) + 0.5 * c3 + c4 / 3.0 + c5 / 6.0,
+              t1 + c1 + c2 + c3 + c4 + c5 + c6):
+        if b != 0.0:
+            if (b > 0.0) != (last > 0.0):
+                changes += 1
+            last = b
+    if changes != 1:
+        return math.nan
     u = t1 / (t1 - length * g1)
     d1 = d2 = 0.0
     for newton in range(4):
