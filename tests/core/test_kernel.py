@@ -56,14 +56,11 @@ def test_chunking_never_changes_the_trajectory(regimes, amplitude, changes, inte
     assert len(pieces['strobe_x']) >= 3
 
 
-@pytest.mark.parametrize('with_tangent', [False, True])
-def test_a_quiet_rig_runs_on_the_exact_kernels_settled_path(regimes, with_tangent):
-    """At 0 N m the contact never separates: once certified settled, nearly every step is
-    taken in _settled_run (its speed is the exact kernel's at 0 N m, which only benchmarks
-    would otherwise notice lost). Turns of x and W that cannot beat the running extremes
-    stay in it; the first of a call leaves it (measured: 5 steps of 10041 outside, 2 slow,
-    2 searches)."""
-    rig = LappingRig(regimes.replace(integrator='exact'))
+def _exact_kernel_counts(params, amplitude, with_tangent):
+    """The exact kernel's work counters over 0.1 s (after 0.05 s to settle) at amplitude,
+    from a call of advance_exact itself; and the steps it was asked for."""
+    rig = LappingRig(params.replace(integrator='exact'))
+    rig.amplitude = amplitude
     rig.advance(rig.steps_for(0.05))
     n, g = rig.steps_for(0.1), rig.grid
     samples, strobes, floats, counts = kernel.new_buffers(
@@ -72,6 +69,17 @@ def test_a_quiet_rig_runs_on_the_exact_kernels_settled_path(regimes, with_tangen
                                  g.strobe_steps, g.mesh_steps, n, 1, with_tangent, samples,
                                  strobes, floats, counts)
     assert status == kernel.STATUS_OK
+    return n, counts
+
+
+@pytest.mark.parametrize('with_tangent', [False, True])
+def test_a_quiet_rig_runs_on_the_exact_kernels_settled_path(regimes, with_tangent):
+    """At 0 N m the contact never separates: once certified settled, nearly every step is
+    taken in _settled_run (its speed is the exact kernel's at 0 N m, which only benchmarks
+    would otherwise notice lost). Turns of x and W that cannot beat the running extremes
+    stay in it; the first of a call leaves it (measured: 5 steps of 10041 outside, 2 slow,
+    2 searches)."""
+    n, counts = _exact_kernel_counts(regimes, 0.0, with_tangent)
     assert counts[kernel.I_STEPS] == n
     assert counts[exact.I_SETTLED_STEPS] > 0.999 * n
     assert counts[exact.I_SLOW_STEPS] < 0.001 * n
@@ -110,16 +118,7 @@ def test_the_septic_screen_leaves_few_extremum_searches_at_10_n_m(regimes):
     """At 10 N m (an impact per ultrasonic cycle) the cubic screen leaves nearly every turn
     of x and W to a search (measured 0.177 per step); the septic rules out all but the turns
     within about 5e-6 b of the running extremes (0.020 per step)."""
-    rig = LappingRig(regimes.replace(integrator='exact'))
-    rig.amplitude = 10.0
-    rig.advance(rig.steps_for(0.05))
-    n, g = rig.steps_for(0.1), rig.grid
-    samples, strobes, floats, counts = kernel.new_buffers(
-        n, 1, g.strobe_steps, 1.0 / g.steps_per_strobe, int_slots=exact.N_EXACT_INT_STATS)
-    status = exact.advance_exact(rig._state, rig._clock, rig._coefficients, rig._te_code,
-                                 g.strobe_steps, g.mesh_steps, n, 1, False, samples,
-                                 strobes, floats, counts)
-    assert status == kernel.STATUS_OK
+    n, counts = _exact_kernel_counts(regimes, 10.0, False)
     assert counts[exact.I_CROSSINGS] > 0.4 * n
     assert 0 < counts[exact.I_SEARCHES] < 0.05 * n
 

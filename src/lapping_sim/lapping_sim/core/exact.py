@@ -248,6 +248,15 @@ def _state_at(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega, nu
 
 
 @njit(cache=True, inline='always')
+def _equation_derivatives(x, v, ca, sa, ce, se, c, fa, te_force, omega, nu, two_zeta, kappa):
+    """x'', x^(3) and x^(4) from the equation at (x, x') and the phases there."""
+    a = c + fa * sa + te_force * se - two_zeta * v - kappa * x
+    j = fa * omega * ca + te_force * nu * ce - two_zeta * a - kappa * v
+    q = -(fa * omega * omega * sa + te_force * nu * nu * se) - two_zeta * j - kappa * a
+    return a, j, q
+
+
+@njit(cache=True, inline='always')
 def _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega, nu, fa, te_force,
                  ca, sa, ce, se, nodes, nodes_per_length):
     """x and its first four derivatives at offset t into a segment, from the closed form
@@ -257,10 +266,8 @@ def _closed_form(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
     no exp, sin or cos."""
     x, v, ca, sa, ce, se = _state_at(t, contact, zeta, damped, dx, dv, c, har, hai, her, hei, omega,
                                      nu, ca, sa, ce, se, nodes, nodes_per_length)
-    kappa = 1.0 if contact else 0.0
-    a = c + fa * sa + te_force * se - 2.0 * zeta * v - kappa * x
-    j = fa * omega * ca + te_force * nu * ce - 2.0 * zeta * a - kappa * v
-    q = -(fa * omega * omega * sa + te_force * nu * nu * se) - 2.0 * zeta * j - kappa * a
+    a, j, q = _equation_derivatives(x, v, ca, sa, ce, se, c, fa, te_force, omega, nu,
+                                    2.0 * zeta, 1.0 if contact else 0.0)
     return x, v, a, j, q
 
 
@@ -676,12 +683,10 @@ def _septic_screen(need_x, need_w, ends, phases, forcing, hom, extremes):
     hom2, hom3, forced8, forced9 = hom
     max_x, min_x, peak = extremes
     kappa = 0.0 if region == 0 else 1.0
-    a0 = c + fa * sa + te_force * se - two_zeta * v - kappa * x
-    j0 = fa * omega * ca + te_force * nu * ce - two_zeta * a0 - kappa * v
-    q0 = -(fa * omega * omega * sa + te_force * nu * nu * se) - two_zeta * j0 - kappa * a0
-    a1 = c + fa * esa + te_force * ese - two_zeta * v_end - kappa * x_end
-    j1 = fa * omega * eca + te_force * nu * ece - two_zeta * a1 - kappa * v_end
-    q1 = -(fa * omega * omega * esa + te_force * nu * nu * ese) - two_zeta * j1 - kappa * a1
+    a0, j0, q0 = _equation_derivatives(x, v, ca, sa, ce, se, c, fa, te_force, omega, nu,
+                                       two_zeta, kappa)
+    a1, j1, q1 = _equation_derivatives(x_end, v_end, eca, esa, ece, ese, c, fa, te_force,
+                                       omega, nu, two_zeta, kappa)
     if region == 0:
         m8 = two_zeta ** 6 * hom2
         m9 = two_zeta * m8
@@ -859,23 +864,17 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             if den > 0.0:
                 her[ri], hei[ri] = te_force * re / den, -te_force * im / den
         const[ri] = fm + curvature + (ri - 1.0)
-        forced[ri] = (omega * omega * math.hypot(har[ri], hai[ri])
-                      + nu * nu * math.hypot(her[ri], hei[ri]))
-        forced3[ri] = (omega ** 3 * math.hypot(har[ri], hai[ri])
-                       + nu ** 3 * math.hypot(her[ri], hei[ri]))
-        forced4[ri] = (omega ** 4 * math.hypot(har[ri], hai[ri])
-                       + nu ** 4 * math.hypot(her[ri], hei[ri]))
-        forced5[ri] = (omega ** 5 * math.hypot(har[ri], hai[ri])
-                       + nu ** 5 * math.hypot(her[ri], hei[ri]))
-        forced7[ri] = (omega ** 7 * math.hypot(har[ri], hai[ri])
-                       + nu ** 7 * math.hypot(her[ri], hei[ri]))
-        forced8[ri] = (omega ** 8 * math.hypot(har[ri], hai[ri])
-                       + nu ** 8 * math.hypot(her[ri], hei[ri]))
-        forced9[ri] = (omega ** 9 * math.hypot(har[ri], hai[ri])
-                       + nu ** 9 * math.hypot(her[ri], hei[ri]))
+        # the harmonics' amplitudes times w^n: bounds on the particular part's n-th derivative
+        amp_a, amp_e = math.hypot(har[ri], hai[ri]), math.hypot(her[ri], hei[ri])
+        forced[ri] = omega * omega * amp_a + nu * nu * amp_e
+        forced3[ri] = omega ** 3 * amp_a + nu ** 3 * amp_e
+        forced4[ri] = omega ** 4 * amp_a + nu ** 4 * amp_e
+        forced5[ri] = omega ** 5 * amp_a + nu ** 5 * amp_e
+        forced7[ri] = omega ** 7 * amp_a + nu ** 7 * amp_e
+        forced8[ri] = omega ** 8 * amp_a + nu ** 8 * amp_e
+        forced9[ri] = omega ** 9 * amp_a + nu ** 9 * amp_e
         if ri != 1:
-            settled[ri] = ((ri - 1.0) * const[ri] - 1.0 - math.hypot(har[ri], hai[ri])
-                           - math.hypot(her[ri], hei[ri]) - SETTLED_SLACK)
+            settled[ri] = (ri - 1.0) * const[ri] - 1.0 - amp_a - amp_e - SETTLED_SLACK
         t = _transition(ri != 1, h, zeta, damped)
         for j in range(6):
             full[ri, j] = t[j]
