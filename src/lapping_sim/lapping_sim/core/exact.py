@@ -348,25 +348,28 @@ def _taylor_root(r, delta, xr, vr, phases, boundary, lo, hi, m7, forcing):
     c4, c5, c6 = x4 / 24.0, x5 / 120.0, x6 / 720.0
     d = delta
     settled = False
-    slope = 0.0
+    v_root = 0.0
     for _ in range(4):
         value = c0 + d * (c1 + d * (c2 + d * (c3 + d * (c4 + d * (c5 + d * c6)))))
         slope = c1 + d * (2.0 * c2 + d * (3.0 * c3 + d * (4.0 * c4 + d * (5.0 * c5
                                                                          + d * 6.0 * c6))))
+        curve = 2.0 * c2 + d * (6.0 * c3 + d * (12.0 * c4 + d * (20.0 * c5 + d * 30.0 * c6)))
         if slope == 0.0:
             break
-        dn = d - value / slope
-        if abs(dn - d) <= 1e-15 * abs(dn):
+        step = value / slope
+        d -= step
+        # Newton's next step would move x by about curve step^2 / 2: below TAYLOR_TOLERANCE
+        # (the step itself short enough that the cubic term is smaller still) the root is
+        # settled without it, and x' there follows from this point to the same order
+        if abs(curve) * step * step <= TAYLOR_TOLERANCE and abs(step) <= 1e-6:
             settled = True
-            d = dn
+            v_root = slope - curve * step
             break
-        d = dn
     d2 = d * d
     root = r + d
     if not (settled and m7 * d2 * d2 * d2 <= 720.0 * TAYLOR_TOLERANCE and lo < root < hi
             and abs(omega * d) <= NODE_RHO and abs(nu * d) <= NODE_RHO):
         return False, root, 0.0, qca, qsa, qce, qse
-    v_root = c1 + d * (2.0 * c2 + d * (3.0 * c3 + d * (4.0 * c4 + d * (5.0 * c5 + d * 6.0 * c6))))
     rc, rs = _small_turn(omega * d)
     rs *= omega * d
     qca, qsa = qca * rc - qsa * rs, qsa * rc + qca * rs
@@ -448,7 +451,7 @@ def _region_verdict(region, xa, xb, va, vb, m, m3, length, deep):
     return 2, 0.0
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)   # out of line: called for 2 % of steps, inlined it cost the loop 4 to 8 %
 def _segment_extremes(need_x, need_w, w0, w1, at_step_end, ends, region, h, segment, phases,
                       max_x, min_x, peak, nodes, nodes_per_length):
     """The running extremes updated by the interior extremum of x (need_x) and of |W|
