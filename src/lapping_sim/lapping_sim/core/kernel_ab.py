@@ -1,6 +1,6 @@
 """Exact kernel against the exact kernel of another commit, side by side in one run.
 
-    python -m lapping_sim.core.kernel_ab REV [--amplitude 0 10 16.5] [--seconds 0.2]
+    python -m lapping_sim.core.kernel_ab REV [--amplitude 0 10 16.5] [--seconds 1.0]
 
 Both kernels integrate the same paper-regimes rig state (settled 0.02 s), alternated
 round by round (median of --rounds), into one reused sample buffer at 100 kHz; printed
@@ -100,7 +100,8 @@ def main(argv: list[str] | None = None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('rev', help='git revision whose core/exact.py is A')
     parser.add_argument('--amplitude', type=float, nargs='+', default=[0.0, 10.0, 16.5])
-    parser.add_argument('--seconds', type=float, default=0.2, help='simulated per run')
+    # a run of 0.2 s (0.4 ms at 0 N m) put an identical copy at 0.93; 1 s runs within 3 %
+    parser.add_argument('--seconds', type=float, default=1.0, help='simulated per run')
     parser.add_argument('--rounds', type=int, default=5)
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix='kernel_ab_') as root:
