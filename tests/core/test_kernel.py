@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 from lapping_sim.core import exact, kernel
 from lapping_sim.core.errors import ParameterError
@@ -112,6 +113,35 @@ def test_the_septic_screen_is_exact_for_a_septic_and_within_its_remainder_for_a_
         peak = exact._septic_peak(*derivs, length)
         assert abs(peak - amplitude) <= bound
         assert abs(peak - amplitude) > 1e-3 * bound   # not exact: the bound is what holds
+
+
+def test_the_taylor_root_of_a_free_contact_is_its_crossing_to_round_off():
+    """_taylor_root from a point shortly before a crossing, for a free damped contact
+    (x'' + 2 zeta x' + x = 0, no forcing: x = A exp(-zeta t) cos(w t)), against the
+    crossing of that closed form found by scipy's brentq: the root and x' there to
+    round-off, though Newton stops after the step that settles it."""
+    zeta, amplitude = 0.04, 0.5
+    w = math.sqrt(1.0 - zeta * zeta)
+
+    def state(t: float) -> tuple[float, float]:
+        decay = amplitude * math.exp(-zeta * t)
+        return decay * math.cos(w * t), -decay * (zeta * math.cos(w * t) + w * math.sin(w * t))
+
+    boundary = 0.2
+    crossing = brentq(lambda t: state(t)[0] - boundary, 0.0, 2.0, xtol=1e-17, rtol=1e-15)
+    for before in (3e-3, 1e-3):
+        r = crossing - before
+        xr, vr = state(r)
+        # Halley's step from r, as the kernel takes it before the polynomial
+        bend = -2.0 * zeta * vr - xr
+        step = -(xr - boundary) / vr
+        delta = step / (1.0 + 0.5 * bend * step / vr)
+        settled, root, v_root, *_ = exact._taylor_root(
+            r, delta, xr, vr, (1.0, 0.0, 1.0, 0.0), boundary, r, r + 0.1, 2 * amplitude,
+            (0.0, 0.0, 0.0, 0.7, 0.02, 2.0 * zeta, 1.0))
+        assert settled
+        assert abs(root - crossing) < 4e-16 * crossing
+        assert abs(v_root - state(crossing)[1]) < 1e-15
 
 
 def test_the_septic_screen_leaves_few_extremum_searches_at_10_n_m(regimes):

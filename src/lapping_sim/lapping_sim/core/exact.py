@@ -334,8 +334,9 @@ def _hermite_root(ga, gb, sa, sb):
 def _taylor_root(r, delta, xr, vr, phases, boundary, lo, hi, m7, forcing):
     """The crossing near r + delta (delta: Halley's step from r, whose x, x' and phases are
     known) as the root of x's degree-6 Taylor polynomial at r, its derivatives from the
-    equation: no further evaluation. Accepted when the bound m7 on |x^(7)| puts the
-    polynomial's x' (and so its x) within TAYLOR_TOLERANCE there and the root lies in
+    equation: no further evaluation. Newton's iteration on it stops once its next step
+    would move x by less than TAYLOR_TOLERANCE. Accepted when the bound m7 on |x^(7)| puts
+    the polynomial's x' (and so its x) within TAYLOR_TOLERANCE there and the root lies in
     (lo, hi). Returns whether it was, the root, x' and the phases there."""
     qca, qsa, qce, qse = phases
     c, fa, te_force, omega, nu, two_zeta, kappa = forcing
@@ -361,7 +362,7 @@ def _taylor_root(r, delta, xr, vr, phases, boundary, lo, hi, m7, forcing):
         # Newton's next step would move x by about curve step^2 / 2: below TAYLOR_TOLERANCE
         # (the step itself short enough that the cubic term is smaller still) the root is
         # settled without it, and x' there follows from this point to the same order
-        if abs(curve) * step * step <= TAYLOR_TOLERANCE and abs(step) <= 1e-6:
+        if abs(curve) * step * step <= TAYLOR_TOLERANCE and abs(step) <= 1e-6:   # of tau
             settled = True
             v_root = slope - curve * step
             break
