@@ -340,9 +340,8 @@ def _taylor_root(r, delta, xr, vr, phases, boundary, lo, hi, m7, forcing):
     (lo, hi). Returns whether it was, the root, x' and the phases there."""
     qca, qsa, qce, qse = phases
     c, fa, te_force, omega, nu, two_zeta, kappa = forcing
-    x2 = c + fa * qsa + te_force * qse - two_zeta * vr - kappa * xr
-    x3 = fa * omega * qca + te_force * nu * qce - two_zeta * x2 - kappa * vr
-    x4 = -(fa * omega ** 2 * qsa + te_force * nu ** 2 * qse) - two_zeta * x3 - kappa * x2
+    x2, x3, x4 = _equation_derivatives(xr, vr, qca, qsa, qce, qse, c, fa, te_force, omega, nu,
+                                       two_zeta, kappa)
     x5 = -(fa * omega ** 3 * qca + te_force * nu ** 3 * qce) - two_zeta * x4 - kappa * x3
     x6 = fa * omega ** 4 * qsa + te_force * nu ** 4 * qse - two_zeta * x5 - kappa * x4
     c0, c1, c2, c3 = xr - boundary, vr, 0.5 * x2, x3 / 6.0
