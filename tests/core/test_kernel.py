@@ -144,6 +144,28 @@ def test_the_taylor_root_of_a_free_contact_is_its_crossing_to_round_off():
         assert abs(v_root - state(crossing)[1]) < 1e-15
 
 
+@pytest.mark.parametrize('omega, nu', [(0.7000025968306723, 0.021875), (10.0, 0.3)])
+def test_the_node_table_holds_the_closed_form_transitions_at_every_node(omega, nu):
+    """The node table is built node after node from one spacing's transition and rotation:
+    against the closed forms (the gap's through expm1, the contact's damped oscillator) and
+    cos, sin at every node, to round-off that grows with the nodes (2e-16 per node: 4e-15 over
+    the default rig's 21, 4e-14 over the 190 of a fast drive; the kernel needs 1e-12)."""
+    h, zeta = 1.877321978911208, 0.04
+    damped = math.sqrt(1.0 - zeta * zeta)
+    n_nodes = math.ceil((max(1.0, omega, nu) + 2.0 * zeta) * h / (2.0 * exact.NODE_RHO))
+    nodes = exact._node_table(h, n_nodes, zeta, damped, omega, nu)
+    for j, t in enumerate(np.linspace(0.0, h, n_nodes + 1)):
+        phi1 = -math.expm1(-2.0 * zeta * t) / (2.0 * zeta)
+        gap = [1.0, phi1, 0.0, math.exp(-2.0 * zeta * t), (t - phi1) / (2.0 * zeta), phi1]
+        e, c, s = math.exp(-zeta * t), math.cos(damped * t), math.sin(damped * t) / damped
+        contact = [e * (c + zeta * s), e * s, -e * s, e * (c - zeta * s), 1.0 - e * (c + zeta * s),
+                   e * s]
+        turns = [math.cos(omega * t), math.sin(omega * t), math.cos(nu * t), math.sin(nu * t)]
+        assert nodes[j, 0] == pytest.approx(t, abs=1e-15)
+        np.testing.assert_allclose(nodes[j, 1:], gap + contact + turns, rtol=0,
+                                   atol=2e-16 * n_nodes)
+
+
 def test_the_septic_screen_leaves_few_extremum_searches_at_10_n_m(regimes):
     """At 10 N m (an impact per ultrasonic cycle) the cubic screen leaves nearly every turn
     of x and W to a search (measured 0.177 per step); the septic rules out all but the turns

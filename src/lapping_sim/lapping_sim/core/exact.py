@@ -100,6 +100,12 @@ I_SEARCHES = N_INT_STATS + 3   # segments whose interior extremum (of x, of W) w
 I_SETTLED_STEPS = N_INT_STATS + 4  # steps taken in _settled_run
 N_EXACT_INT_STATS = N_INT_STATS + 5
 
+# The gap's transition for 2 zeta L < 0.25 from series in q = 2 zeta L, to q^17: their terms
+# 1/(n+1)! and 2/(n+2)!, tabled (a global tuple is a constant to numba)
+GAP_SERIES_TERMS = 18
+_GAP_SERIES1 = tuple(1.0 / math.factorial(n + 1) for n in range(GAP_SERIES_TERMS))
+_GAP_SERIES2 = tuple(2.0 / math.factorial(n + 2) for n in range(GAP_SERIES_TERMS))
+
 
 @njit(cache=True, inline='always')
 def _transition(contact, length, zeta, damped):
@@ -120,13 +126,14 @@ def _transition(contact, length, zeta, damped):
     a = 2.0 * zeta
     q = a * length
     if q < 0.25:
-        # phi1 = (1 - e^-q)/a and phi2 = (L - phi1)/a by their series: no cancellation
-        # Horner on sum (-q)^n/(n+1)! and sum (-q)^n/(n+2)!
-        s1 = 1.0
-        s2 = 1.0
-        for n in range(17, 0, -1):
-            s1 = 1.0 - q * s1 / (n + 1)
-            s2 = 1.0 - q * s2 / (n + 2)
+        # phi1 = (1 - e^-q)/a = L sum (-q)^n/(n+1)! and phi2 = (L - phi1)/a = L^2 sum
+        # (-q)^n/(n+2)! by their series: no cancellation. Horner in -q on tabled terms (a
+        # division per term was two thirds of the node table, which every kernel call makes)
+        s1 = 0.0
+        s2 = 0.0
+        for n in range(GAP_SERIES_TERMS - 1, -1, -1):
+            s1 = s1 * -q + _GAP_SERIES1[n]
+            s2 = s2 * -q + _GAP_SERIES2[n]
         phi1 = length * s1
         phi2 = 0.5 * length * length * s2
     else:
@@ -214,22 +221,31 @@ def _phases_on(t, ca, sa, ce, se, omega, nu, nodes, nodes_per_length):
 @njit(cache=True)
 def _node_table(h, n_nodes, zeta, damped, omega, nu):
     """Per node j h / n_nodes of a step: its offset, the gap's and the contact's
-    transitions (columns 1-6, 7-12) and both rotations (13-16). The rotations by one
-    spacing's, node after node (off by a few ulps at the last node): the table is made on
-    every call, and 88 calls of cos and sin were a third of its time."""
+    transitions (columns 1-6, 7-12) and both rotations (13-16). Each node's from the last
+    by one spacing's (off by a few ulps at the last node): the table is made on every call,
+    and 88 calls of cos and sin, then 44 of exp, sin and cos, were most of its time."""
     nodes = np.empty((n_nodes + 1, 17))
     spacing = h / n_nodes
     turn_ca, turn_sa = math.cos(omega * spacing), math.sin(omega * spacing)
     turn_ce, turn_se = math.cos(nu * spacing), math.sin(nu * spacing)
     ca, sa, ce, se = 1.0, 0.0, 1.0, 0.0
+    g11, g12, g21, g22, gx, gv = _transition(False, spacing, zeta, damped)
+    c11, c12, c21, c22, cx, cv = _transition(True, spacing, zeta, damped)
+    gap = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
+    contact = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
     for j in range(n_nodes + 1):
-        t = h * j / n_nodes
-        nodes[j, 0] = t
-        for contact in (False, True):
-            tr = _transition(contact, t, zeta, damped)
-            for i in range(6):
-                nodes[j, (7 if contact else 1) + i] = tr[i]
+        nodes[j, 0] = h * j / n_nodes
+        for i in range(6):
+            nodes[j, 1 + i] = gap[i]
+            nodes[j, 7 + i] = contact[i]
         nodes[j, 13], nodes[j, 14], nodes[j, 15], nodes[j, 16] = ca, sa, ce, se
+        # P(t + s) = P(s) P(t); K(t + s) = P(s) K(t) + K(s) (the response from rest)
+        p11, p12, p21, p22, kx, kv = gap
+        gap = (g11 * p11 + g12 * p21, g11 * p12 + g12 * p22, g21 * p11 + g22 * p21,
+               g21 * p12 + g22 * p22, g11 * kx + g12 * kv + gx, g21 * kx + g22 * kv + gv)
+        p11, p12, p21, p22, kx, kv = contact
+        contact = (c11 * p11 + c12 * p21, c11 * p12 + c12 * p22, c21 * p11 + c22 * p21,
+                   c21 * p12 + c22 * p22, c11 * kx + c12 * kv + cx, c21 * kx + c22 * kv + cv)
         ca, sa = ca * turn_ca - sa * turn_sa, sa * turn_ca + ca * turn_sa
         ce, se = ce * turn_ce - se * turn_se, se * turn_ce + ce * turn_se
     return nodes
@@ -512,23 +528,23 @@ def _whole_step_rows(full, har, hai, her, hei, const, omega, nu, rot_ca, rot_sa,
     product per output instead of rebuilding the particular solution at both ends."""
     rows = np.zeros((3, 2, 7))
     for ri in range(3):
-        p = full[ri]
-        # particular (x, x') per (ca, sa, ce, se), at the start and one step on
-        start = np.array([[hai[ri], har[ri], hei[ri], her[ri]],
-                          [omega * har[ri], -omega * hai[ri], nu * her[ri], -nu * hei[ri]]])
-        end = np.array([[har[ri] * rot_sa + hai[ri] * rot_ca, har[ri] * rot_ca - hai[ri] * rot_sa,
-                         her[ri] * rot_se + hei[ri] * rot_ce, her[ri] * rot_ce - hei[ri] * rot_se],
-                        [omega * (har[ri] * rot_ca - hai[ri] * rot_sa),
-                         -omega * (har[ri] * rot_sa + hai[ri] * rot_ca),
-                         nu * (her[ri] * rot_ce - hei[ri] * rot_se),
-                         -nu * (her[ri] * rot_se + hei[ri] * rot_ce)]])
+        # particular (x, x') per (ca, sa, ce, se), at the start and one step on (tuples: the
+        # table is made on every call, and six small arrays per region were most of its time)
+        ar, ai, er, ei = har[ri], hai[ri], her[ri], hei[ri]
+        start_x = (ai, ar, ei, er)
+        start_v = (omega * ar, -omega * ai, nu * er, -nu * ei)
+        end_x = (ar * rot_sa + ai * rot_ca, ar * rot_ca - ai * rot_sa,
+                 er * rot_se + ei * rot_ce, er * rot_ce - ei * rot_se)
+        end_v = (omega * (ar * rot_ca - ai * rot_sa), -omega * (ar * rot_sa + ai * rot_ca),
+                 nu * (er * rot_ce - ei * rot_se), -nu * (er * rot_se + ei * rot_ce))
         for out in range(2):
-            a, b = p[2 * out], p[2 * out + 1]
+            a, b = full[ri, 2 * out], full[ri, 2 * out + 1]
+            end = end_x if out == 0 else end_v
             rows[ri, out, 0] = a
             rows[ri, out, 1] = b
             for j in range(4):
-                rows[ri, out, 2 + j] = end[out, j] - a * start[0, j] - b * start[1, j]
-            rows[ri, out, 6] = const[ri] * p[4 + out]
+                rows[ri, out, 2 + j] = end[j] - a * start_x[j] - b * start_v[j]
+            rows[ri, out, 6] = const[ri] * full[ri, 4 + out]
     return rows
 
 
