@@ -88,8 +88,15 @@ def test_a_quiet_rig_runs_on_the_exact_kernels_settled_path(regimes, with_tangen
     assert counts[exact.I_CROSSINGS] == 0
 
 
+def septic_peak(*ends: float) -> float:
+    """exact._septic_peaks of one interval: f0..f3 at its start, g0..g3 at its end, length."""
+    out = np.empty(1)
+    exact._septic_peaks(np.array(ends, dtype=float).reshape(9, 1), out, 1)
+    return float(out[0])
+
+
 def test_the_septic_screen_is_exact_for_a_septic_and_within_its_remainder_for_a_sine():
-    """_septic_peak interpolates f and three derivatives at both ends: a polynomial of
+    """_septic_peaks interpolates f and three derivatives at both ends: a polynomial of
     degree 7 is its own interpolant (its maximum found from above, to 1e-8), one that turns
     three times is refused (NaN: searched), and for A sin(w t + p) the maximum A lies within
     A w^8 (L / 2)^8 / 8! of it."""
@@ -100,17 +107,17 @@ def test_the_septic_screen_is_exact_for_a_septic_and_within_its_remainder_for_a_
         turns = [r.real for r in f.deriv().roots() if abs(r.imag) < 1e-12 and 0 < r.real < length]
         assert len(turns) == 1
         # from above: three Newton steps, then twice the quadratic model's correction
-        assert 0.0 <= exact._septic_peak(*ends, length) - f(turns[0]) < 1e-8
+        assert 0.0 <= septic_peak(*ends, length) - f(turns[0]) < 1e-8
     # three turns: maxima at 0.1 and 0.8, the second ten times higher, and Newton from the
     # chord root would find the first (measured: 0.0010 against 0.0096); a search instead
     g = np.polynomial.Polynomial.fromroots([0.1, 0.3, 0.8]).integ() * -1.0
     g_ends = [g.deriv(k)(tau) if k else g(tau) for tau in (0.0, 1.0) for k in range(4)]
-    assert g(0.8) > 9 * g(0.1) > 0 and math.isnan(exact._septic_peak(*g_ends, 1.0))
+    assert g(0.8) > 9 * g(0.1) > 0 and math.isnan(septic_peak(*g_ends, 1.0))
     for amplitude, w, phase, length in [(0.3, 0.7, 0.4, 1.877), (1.0, 1.0, -0.2, 2.5)]:
         derivs = [amplitude * w ** k * math.sin(w * tau + phase + k * math.pi / 2)
                   for tau in (0.0, length) for k in range(4)]
         bound = amplitude * w ** 8 * (length / 2) ** 8 / math.factorial(8)
-        peak = exact._septic_peak(*derivs, length)
+        peak = septic_peak(*derivs, length)
         assert abs(peak - amplitude) <= bound
         assert abs(peak - amplitude) > 1e-3 * bound   # not exact: the bound is what holds
 

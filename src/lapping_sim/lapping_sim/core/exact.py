@@ -50,7 +50,10 @@ and neither screen (the cubic Hermite through its ends, then the septic through 
 first three derivatives, each within its remainder) rules out that its interior
 extremum beats the running one by more, that extremum is located by Halley's iteration
 on the closed form (its derivatives from the equation), the value taken from the cubic at
-the last point. The sum of W^2 (RMS) is taken at step ends.
+the last point. The septic screens, and the searches they leave, are deferred to a batch
+(_septic_batch, every SEPTIC_ROWS segments and at the call's end) whose septic peaks
+are one vectorised loop; their running extremes then hold the step ends since, which only
+rules more out. The sum of W^2 (RMS) is taken at step ends.
 
 Conventions as kernel.advance: flat arrays, status codes, no exceptions; the
 state slots S_U, S_V hold x and x' here (not u = x + eps). No FMA contraction: one
@@ -634,105 +637,179 @@ def _turn_cannot_count(turn_x, turn_w, x, v, xe, ve, w0, w1, region, c, h, phase
     return True
 
 
-@njit(cache=True, inline='always')
-def _septic_peak(f0, f1, f2, f3, g0, g1, g2, g3, length):
-    """The septic Hermite P of f and its first three derivatives at both ends of an
-    interval (f0..f3 at its start, g0..g3 at its end; f' from > 0 to < 0) at its maximum
-    inside, found from the chord root of f' by three Newton steps on P' and corrected by
-    what P' and P'' there say is left. With a bound M on |f^(8)|, f's interior maximum lies
-    within M (length / 2)^8 / 8! of it (the interpolation's remainder). NaN where P may turn
-    more than once or the maximum is not found (the caller then searches)."""
-    l2 = length * length
-    t0, t1, t2, t3 = f0, length * f1, 0.5 * l2 * f2, l2 * length * f3 / 6.0
-    # P = t0 + t1 u + t2 u^2 + t3 u^3 + u^4 (a0 + a1 u + a2 u^2 + a3 u^3) on u in [0, 1]:
-    # the end conditions leave a 4 x 4 system in a0..a3, inverted once (exact rationals)
-    r0 = g0 - (t0 + t1 + t2 + t3)
-    r1 = length * g1 - (t1 + 2.0 * t2 + 3.0 * t3)
-    r2 = l2 * g2 - (2.0 * t2 + 6.0 * t3)
-    r3 = l2 * length * g3 - 6.0 * t3
-    a0 = 35.0 * r0 - 15.0 * r1 + 2.5 * r2 - r3 / 6.0
-    a1 = -84.0 * r0 + 39.0 * r1 - 7.0 * r2 + 0.5 * r3
-    a2 = 70.0 * r0 - 34.0 * r1 + 6.5 * r2 - 0.5 * r3
-    a3 = -20.0 * r0 + 10.0 * r1 - 2.0 * r2 + r3 / 6.0
-    # one turn, certified: P''s Bernstein coefficients on [0, 1] change sign once (at most
-    # as many roots there as sign changes), so the maximum found is P's over the interval
-    c1, c2, c3, c4, c5, c6 = 2.0 * t2, 3.0 * t3, 4.0 * a0, 5.0 * a1, 6.0 * a2, 7.0 * a3
-    changes = 0
-    last = t1
-    for b in (t1 + c1 / 6.0, t1 + c1 / 3.0 + c2 / 15.0, t1 + 0.5 * c1 + 0.2 * c2 + 0.05 * c3,
-              t1 + c1 * (2.0 / 3.0) + 0.4 * c2 + 0.2 * c3 + c4 / 15.0,
-              t1 + c1 * (5.0 / 6.0) + c2 * (2.0 / 3.0) + 0.5 * c3 + c4 / 3.0 + c5 / 6.0,
-              t1 + c1 + c2 + c3 + c4 + c5 + c6):
-        if b != 0.0:
-            if (b > 0.0) != (last > 0.0):
-                changes += 1
-            last = b
-    if changes != 1:
-        return math.nan
-    u = t1 / (t1 - length * g1)
-    d1 = d2 = 0.0
-    for newton in range(4):
-        d1 = t1 + u * (2.0 * t2 + u * (3.0 * t3 + u * (4.0 * a0 + u * (5.0 * a1 + u * (
-            6.0 * a2 + u * 7.0 * a3)))))
-        d2 = 2.0 * t2 + u * (6.0 * t3 + u * (12.0 * a0 + u * (20.0 * a1 + u * (
-            30.0 * a2 + u * 42.0 * a3))))
-        if not d2 < 0.0:
-            return math.nan
-        if newton == 3:
-            break
-        u -= d1 / d2
-        if not 0.0 < u < 1.0:
-            return math.nan
-    value = t0 + u * (t1 + u * (t2 + u * (t3 + u * (a0 + u * (a1 + u * (a2 + u * a3))))))
-    return value - d1 * d1 / d2
+@njit(cache=True, error_model='numpy')   # no zero checks: a loop without branches
+def _septic_peaks(ends, out, n):
+    """For each of n columns of ends (f0..f3 at an interval's start, g0..g3 at its end, its
+    length; f' from > 0 to < 0) the septic Hermite P of f and its first three derivatives
+    at both ends, at its maximum inside: found from the chord root of f' by three Newton
+    steps on P' and corrected by what P' and P'' there say is left. With a bound M on
+    |f^(8)|, f's interior maximum lies within M (length / 2)^8 / 8! of it (the
+    interpolation's remainder). NaN where P may turn more than once or the maximum is not
+    found (the caller then searches). Written without branches, so that the loop is
+    vectorised: 26 against 86 ns a peak, taken one by one."""
+    for i in range(n):
+        f0, f1, f2, f3 = ends[0, i], ends[1, i], ends[2, i], ends[3, i]
+        g0, g1, g2, g3, length = ends[4, i], ends[5, i], ends[6, i], ends[7, i], ends[8, i]
+        l2 = length * length
+        t0, t1, t2, t3 = f0, length * f1, 0.5 * l2 * f2, l2 * length * f3 / 6.0
+        # P = t0 + t1 u + t2 u^2 + t3 u^3 + u^4 (a0 + a1 u + a2 u^2 + a3 u^3) on u in [0, 1]:
+        # the end conditions leave a 4 x 4 system in a0..a3, inverted once (exact rationals)
+        r0 = g0 - (t0 + t1 + t2 + t3)
+        r1 = length * g1 - (t1 + 2.0 * t2 + 3.0 * t3)
+        r2 = l2 * g2 - (2.0 * t2 + 6.0 * t3)
+        r3 = l2 * length * g3 - 6.0 * t3
+        a0 = 35.0 * r0 - 15.0 * r1 + 2.5 * r2 - r3 / 6.0
+        a1 = -84.0 * r0 + 39.0 * r1 - 7.0 * r2 + 0.5 * r3
+        a2 = 70.0 * r0 - 34.0 * r1 + 6.5 * r2 - 0.5 * r3
+        a3 = -20.0 * r0 + 10.0 * r1 - 2.0 * r2 + r3 / 6.0
+        # one turn, certified: P''s Bernstein coefficients on [0, 1] change sign once (at
+        # most as many roots there as sign changes; zeros skipped), so the maximum found is
+        # P's over the interval
+        c1, c2, c3, c4, c5, c6 = 2.0 * t2, 3.0 * t3, 4.0 * a0, 5.0 * a1, 6.0 * a2, 7.0 * a3
+        changes = 0
+        last = t1
+        for b in (t1 + c1 / 6.0, t1 + c1 / 3.0 + c2 / 15.0, t1 + 0.5 * c1 + 0.2 * c2 + 0.05 * c3,
+                  t1 + c1 * (2.0 / 3.0) + 0.4 * c2 + 0.2 * c3 + c4 / 15.0,
+                  t1 + c1 * (5.0 / 6.0) + c2 * (2.0 / 3.0) + 0.5 * c3 + c4 / 3.0 + c5 / 6.0,
+                  t1 + c1 + c2 + c3 + c4 + c5 + c6):
+            counted = b != 0.0
+            changes += counted and ((b > 0.0) != (last > 0.0))
+            last = b if counted else last
+        found = changes == 1
+        u = t1 / (t1 - length * g1)
+        d1 = d2 = 0.0
+        for newton in range(4):
+            d1 = t1 + u * (2.0 * t2 + u * (3.0 * t3 + u * (4.0 * a0 + u * (5.0 * a1 + u * (
+                6.0 * a2 + u * 7.0 * a3)))))
+            d2 = 2.0 * t2 + u * (6.0 * t3 + u * (12.0 * a0 + u * (20.0 * a1 + u * (
+                30.0 * a2 + u * 42.0 * a3))))
+            found = found and d2 < 0.0
+            if newton < 3:
+                u -= d1 / d2
+                found = found and 0.0 < u < 1.0
+        value = t0 + u * (t1 + u * (t2 + u * (t3 + u * (a0 + u * (a1 + u * (a2 + u * a3))))))
+        out[i] = value - d1 * d1 / d2 if found else math.nan
+
+
+# A segment the cubic screen leaves to the septic is deferred to _septic_batch, a row of:
+# region, x, x' at its start, x, x' at its end, its length, the phases (ca, sa, ce, se) at
+# its start and at its end, whether it ends the step, need_x, need_w, the homogeneous
+# part's x'' and x^(3) at its start (a contact; |x''| and 0 in the gap), W' at both ends.
+SEPTIC_COLUMNS = 21
+SEPTIC_ROWS = 128       # segments deferred before a batch (about 700 steps at 10 N m)
+SEPTIC_ROOM = 2 * (MAX_CROSSINGS_PER_STEP + 1)   # the most one step can defer
 
 
 @njit(cache=True, inline='always')
-def _septic_screen(need_x, need_w, ends, phases, forcing, hom, extremes):
-    """need_x and need_w once more, by the septic Hermite of x (of y = W + region = 2 zeta
-    x' + x) through the segment's ends, within its remainder: it rules a search out where
-    the interior extremum falls short of the running one by more than that (about 5e-6 b
-    over a whole contact step, against 1e-2 for the cubic). ends: x, x' at both ends and the
-    length; phases: at both ends; forcing: the region's constants; hom: the homogeneous
-    part's x'' and x^(3) at the start (a contact), or |x''| (the gap), and the forcing's
-    bounds on the 8th and 9th derivatives; extremes: the running ones."""
+def _defer_septic(deferred, n, region, ends, phases, ends_step, needs, hom, w_rates):
+    """Row n of deferred (see SEPTIC_COLUMNS) from the slow step's values."""
     x, v, x_end, v_end, length = ends
     ca, sa, ce, se, eca, esa, ece, ese = phases
-    c, fa, te_force, omega, nu, two_zeta, region = forcing
-    hom2, hom3, forced8, forced9 = hom
-    max_x, min_x, peak = extremes
-    kappa = 0.0 if region == 0 else 1.0
-    a0, j0, q0 = _equation_derivatives(x, v, ca, sa, ce, se, c, fa, te_force, omega, nu,
-                                       two_zeta, kappa)
-    a1, j1, q1 = _equation_derivatives(x_end, v_end, eca, esa, ece, ese, c, fa, te_force,
-                                       omega, nu, two_zeta, kappa)
-    if region == 0:
-        m8 = two_zeta ** 6 * hom2
-        m9 = two_zeta * m8
-    else:
-        p, q = _pair_on(hom2, hom3, two_zeta, 6)
-        m8 = math.sqrt(p * p + q * q)
-        p, q = _pair_on(p, q, two_zeta, 1)
-        m9 = math.sqrt(p * p + q * q)
-    m8 += forced8
-    m9 += forced9
-    remainder = (0.5 * length) ** 8 / 40320.0
-    if need_x:
-        if v > 0.0:
-            top = _septic_peak(x, v, a0, j0, x_end, v_end, a1, j1, length)
-            need_x = not (top + m8 * remainder + 1e-13 <= max_x + EXTREME_TOLERANCE)  # NaN
+    row = (float(region), x, v, x_end, v_end, length, ca, sa, ce, se, eca, esa, ece, ese,
+           1.0 if ends_step else 0.0, 1.0 if needs[0] else 0.0, 1.0 if needs[1] else 0.0,
+           hom[0], hom[1], w_rates[0], w_rates[1])
+    for j in range(SEPTIC_COLUMNS):
+        deferred[n, j] = row[j]
+    return n + 1
+
+
+@njit(cache=True)   # out of line, once per SEPTIC_ROWS segments: its code stays off the loop
+def _septic_batch(deferred, n, har, hai, her, hei, const, forced8, forced9, forcing, nodes,
+                  nodes_per_length, max_x, min_x, peak):
+    """The septic screens of n deferred segments (the cubic could not rule their interior
+    extremum out), by the septic Hermite of x (of y = W + region = 2 zeta x' + x) through
+    each segment's ends within its remainder (about 5e-6 b over a whole contact step,
+    against 1e-2 for the cubic): all their peaks in one vectorised loop, then, segment by
+    segment in order, the decision against the running extremes and the search where it
+    could beat them by more than EXTREME_TOLERANCE. forcing: zeta, damped, omega, nu, fa,
+    te_force, h. Returns the extremes, the closed-form evaluations and the searches."""
+    zeta, damped, omega, nu, fa, te_force, h = forcing
+    two_zeta = 2.0 * zeta
+    x_ends = np.empty((9, n))     # the septic's inputs, x side and W side
+    w_ends = np.empty((9, n))
+    slot = np.full((n, 2), -1)
+    remainders = np.empty((n, 2))
+    n_x = n_w = 0
+    for i in range(n):
+        region = int(deferred[i, 0])
+        x, v, x_end, v_end, length = (deferred[i, 1], deferred[i, 2], deferred[i, 3],
+                                      deferred[i, 4], deferred[i, 5])
+        ri = region + 1
+        kappa = 0.0 if region == 0 else 1.0
+        a0, j0, q0 = _equation_derivatives(x, v, deferred[i, 6], deferred[i, 7], deferred[i, 8],
+                                           deferred[i, 9], const[ri], fa, te_force, omega, nu,
+                                           two_zeta, kappa)
+        a1, j1, q1 = _equation_derivatives(x_end, v_end, deferred[i, 10], deferred[i, 11],
+                                           deferred[i, 12], deferred[i, 13], const[ri], fa,
+                                           te_force, omega, nu, two_zeta, kappa)
+        hom2, hom3 = deferred[i, 17], deferred[i, 18]
+        if region == 0:
+            m8 = two_zeta ** 6 * hom2
+            m9 = two_zeta * m8
         else:
-            low = -_septic_peak(-x, -v, -a0, -j0, -x_end, -v_end, -a1, -j1, length)
-            need_x = not (low - m8 * remainder - 1e-13 >= min_x - EXTREME_TOLERANCE)
-    if need_w:
-        side = 1.0 if region == 1 else -1.0
-        top = _septic_peak(side * (two_zeta * v + x), side * (two_zeta * a0 + v),
-                           side * (two_zeta * j0 + a0), side * (two_zeta * q0 + j0),
-                           side * (two_zeta * v_end + x_end), side * (two_zeta * a1 + v_end),
-                           side * (two_zeta * j1 + a1), side * (two_zeta * q1 + j1), length)
-        reach = top - 1.0 + (two_zeta * m9 + m8) * remainder
-        need_w = not (reach + 1e-13 <= peak + EXTREME_TOLERANCE)
-    return need_x, need_w
+            p, q = _pair_on(hom2, hom3, two_zeta, 6)
+            m8 = math.sqrt(p * p + q * q)
+            p, q = _pair_on(p, q, two_zeta, 1)
+            m9 = math.sqrt(p * p + q * q)
+        m8 += forced8[ri]
+        m9 += forced9[ri]
+        remainder = (0.5 * length) ** 8 / 40320.0
+        remainders[i, 0] = m8 * remainder
+        remainders[i, 1] = (two_zeta * m9 + m8) * remainder
+        if deferred[i, 15] != 0.0:    # a minimum of x as the maximum of -x
+            f = 1.0 if v > 0.0 else -1.0
+            column = (f * x, f * v, f * a0, f * j0, f * x_end, f * v_end, f * a1, f * j1, length)
+            for j in range(9):
+                x_ends[j, n_x] = column[j]
+            slot[i, 0] = n_x
+            n_x += 1
+        if deferred[i, 16] != 0.0:
+            side = 1.0 if region == 1 else -1.0
+            column = (side * (two_zeta * v + x), side * (two_zeta * a0 + v),
+                      side * (two_zeta * j0 + a0), side * (two_zeta * q0 + j0),
+                      side * (two_zeta * v_end + x_end), side * (two_zeta * a1 + v_end),
+                      side * (two_zeta * j1 + a1), side * (two_zeta * q1 + j1), length)
+            for j in range(9):
+                w_ends[j, n_w] = column[j]
+            slot[i, 1] = n_w
+            n_w += 1
+    x_peaks = np.empty(n_x)
+    w_peaks = np.empty(n_w)
+    _septic_peaks(x_ends, x_peaks, n_x)
+    _septic_peaks(w_ends, w_peaks, n_w)
+    evaluations = searches = 0
+    for i in range(n):
+        v = deferred[i, 2]
+        need_x = slot[i, 0] >= 0
+        need_w = slot[i, 1] >= 0
+        if need_x:    # NaN: search
+            if v > 0.0:
+                top = x_peaks[slot[i, 0]] + remainders[i, 0] + 1e-13
+                need_x = not (top <= max_x + EXTREME_TOLERANCE)
+            else:
+                low = -x_peaks[slot[i, 0]] - remainders[i, 0] - 1e-13
+                need_x = not (low >= min_x - EXTREME_TOLERANCE)
+        if need_w:
+            reach = w_peaks[slot[i, 1]] - 1.0 + remainders[i, 1]
+            need_w = not (reach + 1e-13 <= peak + EXTREME_TOLERANCE)
+        if not (need_x or need_w):
+            continue
+        region = int(deferred[i, 0])
+        ri = region + 1
+        x, x_end, v_end, length = deferred[i, 1], deferred[i, 3], deferred[i, 4], deferred[i, 5]
+        ca, sa, ce, se = deferred[i, 6], deferred[i, 7], deferred[i, 8], deferred[i, 9]
+        hx0 = har[ri] * sa + hai[ri] * ca + her[ri] * se + hei[ri] * ce
+        hv0 = omega * (har[ri] * ca - hai[ri] * sa) + nu * (her[ri] * ce - hei[ri] * se)
+        searches += 1
+        max_x, min_x, peak, n_evaluated = _segment_extremes(
+            need_x, need_w, deferred[i, 19], deferred[i, 20], deferred[i, 14] != 0.0,
+            (x, v, x_end, v_end, length), region, h,
+            (region != 0, zeta, damped, const[ri], x - hx0, v - hv0, har[ri], hai[ri], her[ri],
+             hei[ri], omega, nu, fa, te_force),
+            (ca, sa, ce, se, deferred[i, 10], deferred[i, 11], deferred[i, 12], deferred[i, 13]),
+            max_x, min_x, peak, nodes, nodes_per_length)
+        evaluations += n_evaluated
+    return max_x, min_x, peak, evaluations, searches
 
 
 @njit(cache=True, inline='always')
@@ -918,6 +995,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     st_xb = np.empty(STACK)
     st_vb = np.empty(STACK)
     st_d = np.empty(STACK, dtype=np.int64)
+    deferred = np.empty((SEPTIC_ROWS, SEPTIC_COLUMNS))   # segments for _septic_batch
+    n_deferred = 0
+    forcing = (zeta, damped, omega, nu, fa, te_force, h)
 
     x = state[S_U]
     v = state[S_V]
@@ -959,6 +1039,13 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
         if not (abs(x) < 1e150 and abs(v) < 1e150):
             status = STATUS_NONFINITE
             break
+        if n_deferred > SEPTIC_ROWS - SEPTIC_ROOM:
+            max_x, min_x, peak, n_evaluated, n_searched = _septic_batch(
+                deferred, n_deferred, har, hai, her, hei, const, forced8, forced9, forcing,
+                nodes, nodes_per_length, max_x, min_x, peak)
+            evaluations += n_evaluated
+            searches += n_searched
+            n_deferred = 0
         k1 = k + 1
         ca1, sa1, ce1, se1 = _phases_at(k1, ca, sa, ce, se, rotation, cycles_a, cycles_e)
         # a parabolic TE's junction: at the step end, or inside the step (a split)
@@ -1281,13 +1368,13 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                             reach = abs(yh - region) + (two_zeta * m5 + m4) * remainder
                             need_w = not (reach + 1e-13 <= peak + EXTREME_TOLERANCE)
                         if (need_x or need_w) and ends_known:
-                            need_x, need_w = _septic_screen(
-                                need_x, need_w, (x, v, x_end, v_end, t_end),
-                                (pca, psa, pce, pse, eca, esa, ece, ese),
-                                (const[ri], fa, te_force, omega, nu, two_zeta, region),
-                                (hom2, hom3, forced8[ri], forced9[ri]) if contact else
-                                (m - forced[ri], 0.0, forced8[ri], forced9[ri]),
-                                (max_x, min_x, peak))
+                            # the septic screen, and the search it may leave, in a batch
+                            n_deferred = _defer_septic(
+                                deferred, n_deferred, region, (x, v, x_end, v_end, t_end),
+                                (pca, psa, pce, pse, eca, esa, ece, ese), at_step_end,
+                                (need_x, need_w),
+                                (hom2, hom3) if contact else (m - forced[ri], 0.0), (w0, w1))
+                            need_x = need_w = False
                         if need_x or need_w:
                             searches += 1
                             max_x, min_x, peak, n_evaluated = _segment_extremes(
@@ -1356,6 +1443,13 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             settled_in = NO_REGION
             rate_known = False
         if fast and settled_in == region and done < n_steps:
+            if n_deferred > 0:   # the run's screens need the extremes the batch may raise
+                max_x, min_x, peak, n_evaluated, n_searched = _septic_batch(
+                    deferred, n_deferred, har, hai, her, hei, const, forced8, forced9, forcing,
+                    nodes, nodes_per_length, max_x, min_x, peak)
+                evaluations += n_evaluated
+                searches += n_searched
+                n_deferred = 0
             # a settled contact: the rest of the run in a function of its own (_settled_run)
             ran, floats, ints = _settled_run(
                 samples, strobes, rows, n_steps - done,
@@ -1370,6 +1464,12 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             done += ran
             settled_steps += ran
 
+    if n_deferred > 0:
+        max_x, min_x, peak, n_evaluated, n_searched = _septic_batch(
+            deferred, n_deferred, har, hai, her, hei, const, forced8, forced9, forcing, nodes,
+            nodes_per_length, max_x, min_x, peak)
+        evaluations += n_evaluated
+        searches += n_searched
     write_back(state, clock, float_stats, int_stats, x, v, tu, tv, log_growth, k, region,
                (peak, sum_sq, min_x, max_x), (drive, back, n_samples, n_strobes, done))
     int_stats[I_EVALUATIONS] = evaluations
