@@ -51,9 +51,10 @@ first three derivatives, each within its remainder) rules out that its interior
 extremum beats the running one by more, that extremum is located by Halley's iteration
 on the closed form (its derivatives from the equation), the value taken from the cubic at
 the last point. The septic screens, and the searches they leave, are deferred to a batch
-(_septic_batch, every SEPTIC_ROWS segments and at the call's end) whose septic peaks
-are one vectorised loop; their running extremes then hold the step ends since, which only
-rules more out. The sum of W^2 (RMS) is taken at step ends.
+(_septic_batch: when SEPTIC_ROWS segments wait, before a settled run, at the call's end)
+whose septic peaks are one vectorised loop; the running extremes it judges them by then
+include the step ends since, which can only rule more out. The sum of W^2 (RMS) is taken
+at step ends.
 
 Conventions as kernel.advance: flat arrays, status codes, no exceptions; the
 state slots S_U, S_V hold x and x' here (not u = x + eps). No FMA contraction: one
