@@ -122,6 +122,26 @@ def test_the_septic_screen_is_exact_for_a_septic_and_within_its_remainder_for_a_
         assert abs(peak - amplitude) > 1e-3 * bound   # not exact: the bound is what holds
 
 
+def test_the_septic_peaks_of_a_batch_are_those_of_each_interval_alone():
+    """_septic_peaks runs four intervals to a vector, and one by one the few left over: a
+    batch of 23 (refused turns and maxima mixed) gives each one's peak, or NaN, bit for bit."""
+    rng = np.random.default_rng(8)
+    columns = []
+    for _ in range(23):
+        amplitude, w, length = rng.uniform(0.2, 1.0), rng.uniform(0.5, 1.2), rng.uniform(1.0, 1.9)
+        # the maximum of sin(w t + phase) at t = (pi/2 - phase)/w: inside, or just outside
+        # the interval (refused)
+        phase = rng.uniform(math.pi / 2 - w * length - 0.3, math.pi / 2 + 0.2)
+        columns.append([amplitude * w ** k * math.sin(w * tau + phase + k * math.pi / 2)
+                        for tau in (0.0, length) for k in range(4)] + [length])
+    ends = np.array(columns).T.copy()
+    out = np.empty(len(columns))
+    exact._septic_peaks(ends, out, len(columns))
+    alone = np.array([septic_peak(*column) for column in columns])
+    assert 0 < np.isnan(alone).sum() <= len(columns) - 12   # three vectors' worth of peaks
+    np.testing.assert_array_equal(out, alone)
+
+
 def test_the_taylor_root_of_a_free_contact_is_its_crossing_to_round_off():
     """_taylor_root from a point shortly before a crossing, for a free damped contact
     (x'' + 2 zeta x' + x = 0, no forcing: x = A exp(-zeta t) cos(w t)), against the
