@@ -196,10 +196,12 @@ def test_the_node_table_holds_the_closed_form_transitions_at_every_node(omega, n
 def test_the_septic_screen_leaves_few_extremum_searches_at_10_n_m(regimes):
     """At 10 N m (an impact per ultrasonic cycle) the cubic screen leaves nearly every turn
     of x and W to a search (measured 0.177 per step); the septic rules out all but the turns
-    within about 5e-6 b of the running extremes (0.020 per step)."""
+    within about 5e-6 b of the running extremes (0.020 per step) of the turns it screens
+    (0.18 per step)."""
     n, counts = _exact_kernel_counts(regimes, 10.0, False)
     assert counts[exact.I_CROSSINGS] > 0.4 * n
     assert 0 < counts[exact.I_SEARCHES] < 0.05 * n
+    assert counts[exact.I_SEPTIC_SCREENS] > 3 * counts[exact.I_SEARCHES]
 
 
 def test_a_pooled_sample_buffer_is_reused_only_once_no_chunk_holds_it(regimes):

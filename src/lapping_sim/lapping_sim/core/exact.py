@@ -102,7 +102,8 @@ I_CROSSINGS = N_INT_STATS + 1  # crossings located
 I_SLOW_STEPS = N_INT_STATS + 2  # steps off the fast path
 I_SEARCHES = N_INT_STATS + 3   # segments whose interior extremum (of x, of W) was searched
 I_SETTLED_STEPS = N_INT_STATS + 4  # steps taken in _settled_run
-N_EXACT_INT_STATS = N_INT_STATS + 5
+I_SEPTIC_SCREENS = N_INT_STATS + 5  # segments screened by the septic (in _septic_batch)
+N_EXACT_INT_STATS = N_INT_STATS + 6
 
 # The gap's transition for 2 zeta L < 0.25 from series in q = 2 zeta L, to q^17: their terms
 # 1/(n+1)! and 2/(n+2)!, tabled (a global tuple is a constant to numba)
@@ -901,9 +902,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     parabolic TE fall on steps when steps_per_mesh > 0, else wherever the mesh
     phase (coefficients[C_MESH_CYCLES] per step) completes a cycle.
     int_stats also counts the kernel's work beyond whole steps: partial evaluations,
-    crossings, steps off the fast path and extremum searches (I_EVALUATIONS,
-    I_CROSSINGS, I_SLOW_STEPS, I_SEARCHES), and the steps taken in settled runs
-    (I_SETTLED_STEPS).
+    crossings, steps off the fast path, extremum searches and septic screens
+    (I_EVALUATIONS, I_CROSSINGS, I_SLOW_STEPS, I_SEARCHES, I_SEPTIC_SCREENS), and the
+    steps taken in settled runs (I_SETTLED_STEPS).
     """
     for i in range(N_FLOAT_STATS):
         float_stats[i] = 0.0
@@ -1029,6 +1030,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     located = 0
     slow_steps = 0
     searches = 0
+    screened = 0
     settled_steps = 0
     status = STATUS_OK
     done = 0
@@ -1046,6 +1048,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                 nodes, nodes_per_length, max_x, min_x, peak)
             evaluations += n_evaluated
             searches += n_searched
+            screened += n_deferred
             n_deferred = 0
         k1 = k + 1
         ca1, sa1, ce1, se1 = _phases_at(k1, ca, sa, ce, se, rotation, cycles_a, cycles_e)
@@ -1450,6 +1453,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
                     nodes, nodes_per_length, max_x, min_x, peak)
                 evaluations += n_evaluated
                 searches += n_searched
+                screened += n_deferred
                 n_deferred = 0
             # a settled contact: the rest of the run in a function of its own (_settled_run)
             ran, floats, ints = _settled_run(
@@ -1471,6 +1475,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             nodes_per_length, max_x, min_x, peak)
         evaluations += n_evaluated
         searches += n_searched
+        screened += n_deferred
     write_back(state, clock, float_stats, int_stats, x, v, tu, tv, log_growth, k, region,
                (peak, sum_sq, min_x, max_x), (drive, back, n_samples, n_strobes, done))
     int_stats[I_EVALUATIONS] = evaluations
@@ -1478,4 +1483,5 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     int_stats[I_SLOW_STEPS] = slow_steps
     int_stats[I_SEARCHES] = searches
     int_stats[I_SETTLED_STEPS] = settled_steps
+    int_stats[I_SEPTIC_SCREENS] = screened
     return status

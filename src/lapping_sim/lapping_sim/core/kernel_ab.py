@@ -6,8 +6,8 @@ Both kernels integrate the same paper-regimes rig state (settled 0.02 s), altern
 round by round (median of --rounds), into one reused sample buffer at 100 kHz; printed
 as simulated s per wall s and their ratio (B/A above 1: this tree's kernel is faster),
 with the closed-form evaluations each did per impact (the kernels' own count), and per
-step of this tree's kernel the share of steps off the fast path, the crossings and the
-segments whose interior extremum it searched.
+step of this tree's kernel the share of steps off the fast path, the crossings, the
+segments it screened by the septic and those whose interior extremum it searched.
 REV's core package is taken from git into a temporary package of its own, so its
 exact.py runs with the kernel.py helpers of REV, on coefficients its own rig made (their
 slots may differ between revisions; the state's and clock's do not).
@@ -61,10 +61,10 @@ def exact_at(rev: str, root: Path):
 
 
 def compare(other, other_rig, amplitude: float, seconds: float,
-            rounds: int) -> tuple[float, float, float, float, tuple[float, float, float]]:
+            rounds: int) -> tuple[float, float, float, float, tuple[float, float, float, float]]:
     """Simulated s per wall s of A (other) and B (this tree), the closed-form evaluations
     per impact of each (NaN without impacts), and B's work per step: the share of steps
-    off the fast path, crossings, extremum searches."""
+    off the fast path, crossings, septic screens, extremum searches."""
     rig = LappingRig(load_preset())
     rig.amplitude = amplitude
     rig.advance(rig.steps_for(0.02))
@@ -89,7 +89,7 @@ def compare(other, other_rig, amplitude: float, seconds: float,
             impacts = counts[kernel.I_DRIVE_IMPACTS] + counts[kernel.I_BACK_IMPACTS]
             work[name] = counts[exact.I_EVALUATIONS] / impacts if impacts else float('nan')
     per_step = (counts[exact.I_SLOW_STEPS] / n, counts[exact.I_CROSSINGS] / n,
-                counts[exact.I_SEARCHES] / n)      # B ran last
+                counts[exact.I_SEPTIC_SCREENS] / n, counts[exact.I_SEARCHES] / n)   # B ran last
     return (seconds / statistics.median(times['other']), seconds / statistics.median(times['this']),
             work['other'], work['this'], per_step)
 
@@ -107,13 +107,14 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix='kernel_ab_') as root:
         other, other_rig = exact_at(args.rev, Path(root))
         for amplitude in args.amplitude:
-            a, b, work_a, work_b, (slow, crossings, searches) = compare(
+            a, b, work_a, work_b, (slow, crossings, screens, searches) = compare(
                 other, other_rig, amplitude, args.seconds, args.rounds)
             print(f'T_a={amplitude:g} N m: A ({args.rev}) {a:.1f}, B (this tree) {b:.1f} '
                   f'simulated s per wall s, B/A {b / a:.2f}; closed-form evaluations per '
                   f'impact A {work_a:.2f}, B {work_b:.2f}', flush=True)
             print(f'  B per step: {100 * slow:.1f} % off the fast path, {crossings:.3f} '
-                  f'crossings, {searches:.3f} extremum searches', flush=True)
+                  f'crossings, {screens:.3f} septic screens, {searches:.3f} extremum searches',
+                  flush=True)
     return 0
 
 
