@@ -61,7 +61,7 @@ def test_bench_ends_with_a_machine_readable_line():
     figures = dict(item.split('=') for item in result.stdout.strip().splitlines()[-1].split())
     assert set(figures) == {'kernel_ns_per_step', 'scipy_ns_per_step', 'ratio',
                             'sim_seconds_per_wall_second', 'exact_sim_seconds_per_wall_second',
-                            'speedup'}
+                            'speedup', 'load_before', 'load_after'}
     assert float(figures['ratio']) == pytest.approx(
         float(figures['scipy_ns_per_step']) / float(figures['kernel_ns_per_step']), rel=1e-3)
     # the speed-up is the median of the rounds' ratios, the speeds the medians of the rounds'

@@ -75,7 +75,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
           f'{figures["exact_sim_seconds_per_wall_second"]:.2f} simulated s per wall s, '
           f'speedup {figures["speedup"]:.1f}x (median of the rounds\' ratios); rk4 kernel '
           f'{figures["kernel_ns_per_step"]:.1f} ns/step against scipy RK45 '
-          f'{figures["scipy_ns_per_step"]:.0f} ns/step, ratio {figures["ratio"]:.0f}')
+          f'{figures["scipy_ns_per_step"]:.0f} ns/step, ratio {figures["ratio"]:.0f}; load '
+          f'{figures["load_before"]:.2f} before, {figures["load_after"]:.2f} after')
     print(' '.join(f'{k}={v:.4g}' for k, v in figures.items()))
     return 0
 

@@ -4,6 +4,7 @@ scipy's RK45 on the same equation."""
 from __future__ import annotations
 
 import math
+import os
 import statistics
 import time
 from typing import Callable
@@ -20,6 +21,12 @@ def _timed_rig(params: RigParameters, amplitude: float) -> LappingRig:
     rig.amplitude = amplitude
     rig.advance(rig.steps_for(0.01))   # compiled and past the first impacts
     return rig
+
+
+def machine_load() -> float:
+    """The 1-minute load average, the first figure `uptime` prints: on a shared machine a
+    speed means little without the load it was measured under."""
+    return os.getloadavg()[0]
 
 
 # The simulator node at 10x real time advances 0.1 s per 10 ms chunk period.
@@ -75,8 +82,10 @@ def run(params: RigParameters, amplitude: float = 10.0, rounds: int = 7,
     rk4 and exact: simulated s per wall s with samples kept at the default publishing
     rate (100 kHz), in 0.1 s chunks; the RK4 ns per step (no samples) against scipy RK45.
     The speed-up is the median of the rounds' own ratios, each taken from two runs a
-    moment apart, so that a machine whose speed drifts between rounds moves it less.
+    moment apart, so that a machine whose speed drifts between rounds moves it less. The
+    1-minute load average before and after goes with them.
     """
+    load_before = machine_load()
     rk4_params, exact_params = params.replace(integrator='rk4'), params.replace(integrator='exact')
     rk4_steps = max(1, round(seconds / LappingRig(rk4_params).grid.step_seconds / 5))
     kernel_runs, scipy_runs, rk4_runs, exact_runs = [], [], [], []
@@ -93,4 +102,5 @@ def run(params: RigParameters, amplitude: float = 10.0, rounds: int = 7,
     return {'kernel_ns_per_step': kernel_ns, 'scipy_ns_per_step': scipy_ns,
             'ratio': scipy_ns / kernel_ns, 'sim_seconds_per_wall_second': rk4,
             'exact_sim_seconds_per_wall_second': exact,
-            'speedup': statistics.median(e / r for e, r in zip(exact_runs, rk4_runs))}
+            'speedup': statistics.median(e / r for e, r in zip(exact_runs, rk4_runs)),
+            'load_before': load_before, 'load_after': machine_load()}

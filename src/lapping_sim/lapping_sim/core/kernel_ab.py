@@ -7,7 +7,8 @@ round by round (median of --rounds), into one reused sample buffer at 100 kHz; p
 as simulated s per wall s and their ratio (B/A above 1: this tree's kernel is faster),
 with the closed-form evaluations each did per impact (the kernels' own count), and per
 step of this tree's kernel the share of steps off the fast path, the crossings, the
-segments it screened by the septic and those whose interior extremum it searched.
+segments it screened by the septic and those whose interior extremum it searched; and the
+1-minute load average before and after each T_a.
 REV's core package is taken from git into a temporary package of its own, so its
 exact.py runs with the kernel.py helpers of REV, on coefficients its own rig made (their
 slots may differ between revisions; the state's and clock's do not).
@@ -31,6 +32,7 @@ import numba
 import numpy as np
 
 from . import exact, kernel
+from .bench import machine_load
 from .presets import load_preset
 from .rig import LappingRig
 
@@ -107,11 +109,13 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix='kernel_ab_') as root:
         other, other_rig = exact_at(args.rev, Path(root))
         for amplitude in args.amplitude:
+            load = machine_load()
             a, b, work_a, work_b, (slow, crossings, screens, searches) = compare(
                 other, other_rig, amplitude, args.seconds, args.rounds)
             print(f'T_a={amplitude:g} N m: A ({args.rev}) {a:.1f}, B (this tree) {b:.1f} '
                   f'simulated s per wall s, B/A {b / a:.2f}; closed-form evaluations per '
-                  f'impact A {work_a:.2f}, B {work_b:.2f}', flush=True)
+                  f'impact A {work_a:.2f}, B {work_b:.2f}; load {load:.2f} to '
+                  f'{machine_load():.2f}', flush=True)
             print(f'  B per step: {100 * slow:.1f} % off the fast path, {crossings:.3f} '
                   f'crossings, {screens:.3f} septic screens, {searches:.3f} extremum searches',
                   flush=True)

@@ -16,7 +16,8 @@ subscribes to the force and deflection topics like a recorder:
 4. before all that, in this process, where one chunk's time goes: the kernel, building
    its messages, serialising them (a 50x chunk of 0.5 s simulated at 0 and 10 N m).
 
-Prints the figures, then one JSON line with all of them.
+Prints the figures, then one JSON line with all of them and the 1-minute load average
+before and after.
 """
 
 import argparse
@@ -43,6 +44,7 @@ from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64
 
 from ..bag.cdr import ENCAPSULATION_HEADER, header_sequence, header_sequence_offset
+from ..core.bench import machine_load
 from ..core.params import DEFAULT_PUBLISH_SAMPLE_RATE
 from ..core.presets import load_preset
 from ..core.rig import LappingRig
@@ -231,6 +233,7 @@ def main(argv=None):
     parser.add_argument('--domain-id', type=int, default=201 + os.getpid() % 31,
                         help='private ROS domain of the run (default: 201..231 by pid)')
     args = parser.parse_args(argv)
+    load_before = machine_load()
     profile = {}
     for amplitude in (0.0, 10.0):
         profile[f'{amplitude:g}'] = figures = profile_chunk(amplitude)
@@ -285,7 +288,8 @@ def main(argv=None):
                           'cpu_share_at_real_time': round(cpu['ahead'], 4),
                           'cpu_share_at_real_time_in_place': round(cpu['in_place'], 4),
                           'sample_rate_hz': rate,
-                          'chunk_profile': profile, 'factors': tried}))
+                          'chunk_profile': profile, 'factors': tried,
+                          'load_before': load_before, 'load_after': machine_load()}))
         return 0
     finally:
         probe.close()
