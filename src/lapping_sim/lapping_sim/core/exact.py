@@ -716,15 +716,18 @@ def _defer_septic(deferred, n, region, ends, phases, ends_step, needs, hom, w_ra
 
 
 @njit(cache=True)   # out of line, once per SEPTIC_ROWS segments: its code stays off the loop
-def _septic_batch(deferred, n, har, hai, her, hei, const, forced8, forced9, forcing, nodes,
-                  nodes_per_length, max_x, min_x, peak):
+def _septic_batch(deferred, n, tables, forcing, nodes_per_length, running):
     """The septic screens of n deferred segments (the cubic could not rule their interior
     extremum out), by the septic Hermite of x (of y = W + region = 2 zeta x' + x) through
     each segment's ends within its remainder (about 5e-6 b over a whole contact step,
     against 1e-2 for the cubic): all their peaks in one vectorised loop, then, segment by
     segment in order, the decision against the running extremes and the search where it
     could beat them by more than EXTREME_TOLERANCE. forcing: zeta, damped, omega, nu, fa,
-    te_force, h. Returns the extremes, the closed-form evaluations and the searches."""
+    te_force, h; tables: the per-region har, hai, her, hei, const, forced8, forced9 and the
+    node table. running: the extremes (max_x, min_x, peak) and the work counted so far
+    (evaluations, searches, septic screens), returned with this batch's added."""
+    har, hai, her, hei, const, forced8, forced9, nodes = tables
+    max_x, min_x, peak, evaluations, searches, screened = running
     zeta, damped, omega, nu, fa, te_force, h = forcing
     two_zeta = 2.0 * zeta
     x_ends = np.empty((9, n))     # the septic's inputs, x side and W side
@@ -779,7 +782,6 @@ def _septic_batch(deferred, n, har, hai, her, hei, const, forced8, forced9, forc
     w_peaks = np.empty(n_w)
     _septic_peaks(x_ends, x_peaks, n_x)
     _septic_peaks(w_ends, w_peaks, n_w)
-    evaluations = searches = 0
     for i in range(n):
         v = deferred[i, 2]
         need_x = slot[i, 0] >= 0
@@ -811,7 +813,7 @@ def _septic_batch(deferred, n, har, hai, her, hei, const, forced8, forced9, forc
             (ca, sa, ce, se, deferred[i, 10], deferred[i, 11], deferred[i, 12], deferred[i, 13]),
             max_x, min_x, peak, nodes, nodes_per_length)
         evaluations += n_evaluated
-    return max_x, min_x, peak, evaluations, searches
+    return max_x, min_x, peak, evaluations, searches, screened + n
 
 
 @njit(cache=True, inline='always')
@@ -1000,6 +1002,7 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
     deferred = np.empty((SEPTIC_ROWS, SEPTIC_COLUMNS))   # segments for _septic_batch
     n_deferred = 0
     forcing = (zeta, damped, omega, nu, fa, te_force, h)
+    septic_tables = (har, hai, her, hei, const, forced8, forced9, nodes)
 
     x = state[S_U]
     v = state[S_V]
@@ -1043,12 +1046,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             status = STATUS_NONFINITE
             break
         if n_deferred > SEPTIC_ROWS - SEPTIC_ROOM:
-            max_x, min_x, peak, n_evaluated, n_searched = _septic_batch(
-                deferred, n_deferred, har, hai, her, hei, const, forced8, forced9, forcing,
-                nodes, nodes_per_length, max_x, min_x, peak)
-            evaluations += n_evaluated
-            searches += n_searched
-            screened += n_deferred
+            max_x, min_x, peak, evaluations, searches, screened = _septic_batch(
+                deferred, n_deferred, septic_tables, forcing, nodes_per_length,
+                (max_x, min_x, peak, evaluations, searches, screened))
             n_deferred = 0
         k1 = k + 1
         ca1, sa1, ce1, se1 = _phases_at(k1, ca, sa, ce, se, rotation, cycles_a, cycles_e)
@@ -1448,12 +1448,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             rate_known = False
         if fast and settled_in == region and done < n_steps:
             if n_deferred > 0:   # the run's screens need the extremes the batch may raise
-                max_x, min_x, peak, n_evaluated, n_searched = _septic_batch(
-                    deferred, n_deferred, har, hai, her, hei, const, forced8, forced9, forcing,
-                    nodes, nodes_per_length, max_x, min_x, peak)
-                evaluations += n_evaluated
-                searches += n_searched
-                screened += n_deferred
+                max_x, min_x, peak, evaluations, searches, screened = _septic_batch(
+                    deferred, n_deferred, septic_tables, forcing, nodes_per_length,
+                    (max_x, min_x, peak, evaluations, searches, screened))
                 n_deferred = 0
             # a settled contact: the rest of the run in a function of its own (_settled_run)
             ran, floats, ints = _settled_run(
@@ -1470,12 +1467,9 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             settled_steps += ran
 
     if n_deferred > 0:
-        max_x, min_x, peak, n_evaluated, n_searched = _septic_batch(
-            deferred, n_deferred, har, hai, her, hei, const, forced8, forced9, forcing, nodes,
-            nodes_per_length, max_x, min_x, peak)
-        evaluations += n_evaluated
-        searches += n_searched
-        screened += n_deferred
+        max_x, min_x, peak, evaluations, searches, screened = _septic_batch(
+            deferred, n_deferred, septic_tables, forcing, nodes_per_length,
+            (max_x, min_x, peak, evaluations, searches, screened))
     write_back(state, clock, float_stats, int_stats, x, v, tu, tv, log_growth, k, region,
                (peak, sum_sq, min_x, max_x), (drive, back, n_samples, n_strobes, done))
     int_stats[I_EVALUATIONS] = evaluations
