@@ -12,7 +12,9 @@ as simulated s per wall s and their ratio (B/A above 1: B is faster), with the
 closed-form evaluations each did per impact (the kernels' own count), and per step of B
 the share of steps off the fast path, the crossings, the segments it screened by the
 septic and those whose interior extremum it searched; and the 1-minute load average
-before and after each T_a.
+before and after each T_a. A B whose exact module defines PROFILE (name, cycles slot,
+count slot), as docs/experiments/profile.patch does, has its profile printed too: each
+kind's share of the CPU cycles, its cycles each time, and how often it came per step.
 REV's core package is taken from git into a temporary package of its own, so its
 exact.py runs with the kernel.py helpers of REV, on coefficients its own rig made (their
 slots may differ between revisions; the state's and clock's do not).
@@ -74,12 +76,13 @@ def exact_at(rev: str, root: Path, name: str = 'lapping_sim.core._at_rev',
 
 
 def compare(other, other_rig, amplitude: float, seconds: float, rounds: int,
-            mine=exact, my_rig=None) -> tuple[float, float, float, float,
-                                              tuple[float, float, float, float]]:
+            mine=exact, my_rig=None) -> tuple[float, float, float, float, tuple[float, ...],
+                                              list[tuple[str, float, float, float]]]:
     """Simulated s per wall s of A (other) and B (mine, with my_rig's coefficients: this
     tree's unless given), the closed-form evaluations per impact of each (NaN without
-    impacts), and B's work per step: the share of steps off the fast path, crossings,
-    septic screens, extremum searches."""
+    impacts), B's work per step (the share of steps off the fast path, crossings, septic
+    screens, extremum searches), and B's profile if it keeps one: per kind its name, share
+    of the cycles, cycles each time and count per step."""
     rig = LappingRig(load_preset())
     rig.amplitude = amplitude
     rig.advance(rig.steps_for(0.02))
@@ -111,8 +114,12 @@ def compare(other, other_rig, amplitude: float, seconds: float, rounds: int,
     # B ran last; a revision from before a counter has none
     per_step = tuple(counts[getattr(mine, slot)] / n if hasattr(mine, slot) else float('nan')
                      for slot in ('I_SLOW_STEPS', 'I_CROSSINGS', 'I_SEPTIC_SCREENS', 'I_SEARCHES'))
+    kinds = getattr(mine, 'PROFILE', ())
+    total = max(1, sum(int(counts[cycles]) for _, cycles, _ in kinds))
+    profile = [(kind, counts[cycles] / total, counts[cycles] / max(1, counts[count]),
+                counts[count] / n) for kind, cycles, count in kinds]
     return (seconds / statistics.median(times['other']), seconds / statistics.median(times['this']),
-            work['other'], work['this'], per_step)
+            work['other'], work['this'], per_step, profile)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -138,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
             label = f'{args.rev} + {args.patch.name}'
         for amplitude in args.amplitude:
             load = machine_load()
-            a, b, work_a, work_b, (slow, crossings, screens, searches) = compare(
+            a, b, work_a, work_b, (slow, crossings, screens, searches), profile = compare(
                 other, other_rig, amplitude, args.seconds, args.rounds, mine, my_rig)
             print(f'T_a={amplitude:g} N m: A ({args.rev}) {a:.1f}, B ({label}) {b:.1f} '
                   f'simulated s per wall s, B/A {b / a:.2f}; closed-form evaluations per '
@@ -147,6 +154,10 @@ def main(argv: list[str] | None = None) -> int:
             print(f'  B per step: {100 * slow:.1f} % off the fast path, {crossings:.3f} '
                   f'crossings, {screens:.3f} septic screens, {searches:.3f} extremum searches',
                   flush=True)
+            if profile:
+                print('  B profile, CPU cycles: ' + '; '.join(
+                    f'{kind} {100 * share:.1f} % ({each:.0f} each, {per_step:.3f} per step)'
+                    for kind, share, each, per_step in profile), flush=True)
     return 0
 
 
