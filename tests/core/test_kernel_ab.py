@@ -44,3 +44,8 @@ def test_a_patch_that_does_not_apply_is_refused_naming_it_and_the_revision(tmp_p
     patch.write_text(diff_of(source.replace('MAX_DEPTH = ', 'MAX_DEPTH_OLD = '), source))
     with pytest.raises(SystemExit, match=r'--patch .*stale\.patch does not apply to HEAD'):
         exact_at('HEAD', tmp_path / 'a', 'lapping_sim.core._test_stale', patch)
+
+
+def test_an_unknown_revision_is_refused_naming_it(tmp_path):
+    with pytest.raises(SystemExit, match=r"no revision 'no-such-revision'"):
+        exact_at('no-such-revision', tmp_path / 'a', 'lapping_sim.core._test_unknown')

@@ -52,8 +52,11 @@ def exact_at(rev: str, root: Path, name: str = 'lapping_sim.core._at_rev',
     given) is applied; its numba cache goes there too, so that it goes with root (its path
     is new in every run: a cache beside this tree's would only pile up)."""
     repo = Path(__file__).resolve().parents[4]
-    archive = subprocess.run(['git', '-C', str(repo), 'archive', rev, CORE], check=True,
-                             capture_output=True).stdout
+    archived = subprocess.run(['git', '-C', str(repo), 'archive', rev, CORE], capture_output=True)
+    if archived.returncode != 0:   # an unknown revision, or one a shallow clone lacks
+        raise SystemExit(f'kernel_ab: no revision {rev!r} in {repo}: '
+                         f'{archived.stderr.decode(errors="replace").strip()}')
+    archive = archived.stdout
     with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
         tar.extractall(root, filter='data')
     if patch is not None:
