@@ -78,6 +78,15 @@ def exact_at(rev: str, root: Path, name: str = 'lapping_sim.core._at_rev',
         numba.config.CACHE_DIR = cache_dir
 
 
+def _coefficients_by(rig_module, rig: LappingRig):
+    """A rig of rig_module (another revision's rig.py) on rig's parameters and T_a: its
+    coefficients are what that revision's kernel reads (their slots may differ)."""
+    made = rig_module.LappingRig(rig.params)
+    made.amplitude = rig.amplitude
+    made.advance(0)     # sets the amplitude's slot
+    return made
+
+
 def compare(other, other_rig, amplitude: float, seconds: float, rounds: int,
             mine=exact, my_rig=None) -> tuple[float, float, float, float, tuple[float, ...],
                                               list[tuple[str, float, float, float]]]:
@@ -89,20 +98,15 @@ def compare(other, other_rig, amplitude: float, seconds: float, rounds: int,
     rig = LappingRig(load_preset())
     rig.amplitude = amplitude
     rig.advance(rig.steps_for(0.02))
-    theirs = other_rig.LappingRig(rig.params)
-    theirs.amplitude = amplitude
-    theirs.advance(0)     # sets the amplitude's slot
-    made_b = rig
-    if my_rig is not None:
-        made_b = my_rig.LappingRig(rig.params)
-        made_b.amplitude = amplitude
-        made_b.advance(0)
+    theirs = _coefficients_by(other_rig, rig)
+    made_b = rig if my_rig is None else _coefficients_by(my_rig, rig)
     n, g = rig.steps_for(seconds), rig.grid
     # kernels before e31e7c3 kept a time row (7 sample rows): a buffer that tall serves both
     samples, strobes, floats, _ = kernel.new_buffers(
         n, 1, g.strobe_steps, 1.0 / g.steps_per_strobe,
         samples=np.empty((max(kernel.SAMPLE_ROWS, 7), n + 1)))
-    counts = np.zeros(max(exact.N_EXACT_INT_STATS, mine.N_EXACT_INT_STATS), dtype=np.int64)
+    counts = np.zeros(max(module.N_EXACT_INT_STATS for module in (exact, other, mine)),
+                      dtype=np.int64)
     times: dict[str, list[float]] = {'this': [], 'other': []}
     work: dict[str, float] = {}
     for _ in range(rounds):
@@ -113,7 +117,7 @@ def compare(other, other_rig, amplitude: float, seconds: float, rounds: int,
                                  g.mesh_steps, n, 1, False, samples, strobes, floats, counts)
             times[name].append(time.perf_counter() - start)
             impacts = counts[kernel.I_DRIVE_IMPACTS] + counts[kernel.I_BACK_IMPACTS]
-            work[name] = counts[exact.I_EVALUATIONS] / impacts if impacts else float('nan')
+            work[name] = counts[module.I_EVALUATIONS] / impacts if impacts else float('nan')
     # B ran last; a revision from before a counter has none
     per_step = tuple(counts[getattr(mine, slot)] / n if hasattr(mine, slot) else float('nan')
                      for slot in ('I_SLOW_STEPS', 'I_CROSSINGS', 'I_SEPTIC_SCREENS', 'I_SEARCHES'))
