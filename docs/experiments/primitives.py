@@ -61,7 +61,8 @@ def _taylor_roots(calls, offsets, forcing):
     x = 0.0
     accepted = 0
     for i in range(calls):
-        # a root 1e-4 to 2e-4 below r, as Halley's step from the Hermite guess leaves it
+        # x 1e-4 to 2e-4 above the boundary at r and falling at 0.5: the root 2e-4 to 4e-4
+        # on, as Halley's first step from the Hermite guess mostly leaves it (the record)
         g = 1e-4 * (1.0 + offsets[i & (OFFSETS - 1)] / offsets[OFFSETS - 1]) + 1e-12 * x
         step = g / 0.5          # Halley's step from r, as the kernel takes it (x' = -0.5)
         step /= 1.0 + 0.5 * bend * step / -0.5
@@ -76,8 +77,9 @@ def _taylor_roots(calls, offsets, forcing):
 def _whole_steps(calls, offsets, rows):
     x = v = 0.0
     for i in range(calls):
-        c = offsets[i & (OFFSETS - 1)]
-        xe, ve = exact._whole_step(rows, 2, 0.3 + 1e-9 * x, -0.2 + 1e-9 * v, 0.6, 0.8, c, 0.0)
+        mesh_cos = offsets[i & (OFFSETS - 1)] / offsets[OFFSETS - 1]
+        xe, ve = exact._whole_step(rows, 2, 0.3 + 1e-9 * x, -0.2 + 1e-9 * v, 0.6, 0.8, mesh_cos,
+                                   0.0)
         x, v = 0.5 * x + xe, 0.5 * v + ve
     return x + v
 
