@@ -22,6 +22,7 @@ from ..core.params import parameter_names
 from ..core.rig import LappingRig
 from .chunk_ahead import ChunkAhead
 from .command_inbox import CommandInbox
+from .dds_profile import transports_in_use, use_simulator_profile
 from .node_main import run
 from .pacing import Amplitude, Pace
 from .parameters import NodeParameters
@@ -36,6 +37,7 @@ PHYSICAL = set(parameter_names()) - {'ultrasonic_amplitude'}
 class SimulatorNode(Node):
     def __init__(self, qos=profiles):
         super().__init__('simulator')
+        self.get_logger().info(transports_in_use())
         self.p = p = NodeParameters(self, sim_params.specs_for(self._parameter_overrides),
                                     sim_params.check, self.on_change)
         self.rig = LappingRig(sim_params.rig_of(p.values), p['publish_sample_rate'])
@@ -132,6 +134,7 @@ class SimulatorNode(Node):
 
 
 def main(args=None):
+    use_simulator_profile()   # before rclpy.init creates the participant
     return run(SimulatorNode, 'ros2 run lapping_sim simulator', sim_params.help_text(), args)
 
 
