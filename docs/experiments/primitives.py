@@ -98,9 +98,8 @@ def main() -> None:
     h, zeta, omega, nu = c[kernel.C_STEP], c[kernel.C_ZETA], c[kernel.C_OMEGA], c[kernel.C_NU]
     fa, eps = c[kernel.C_FA], c[kernel.C_EPS]
     damped = math.sqrt(1.0 - zeta * zeta)
-    n_nodes = max(1, int(math.ceil((max(1.0, omega, nu) + 2.0 * zeta) * h
-                                   / (2.0 * exact.NODE_RHO))))
-    nodes = exact._node_table(h, n_nodes, zeta, damped, omega, nu)
+    nodes = exact._node_table(h, zeta, damped, omega, nu)   # as advance_exact tables them
+    nodes_per_length = (nodes.shape[0] - 1) / h
     # an illustrative drive contact's particular coefficients, as advance_exact makes them
     har, hai, her, hei = 0.2, -0.01, 0.05, -0.001
     full = np.zeros((3, 6))
@@ -111,12 +110,13 @@ def main() -> None:
                                   np.array([-1.0, 0.07, 1.07]), omega, nu, math.cos(omega * h),
                                   math.sin(omega * h), math.cos(nu * h), math.sin(nu * h))
     offsets = np.linspace(0.0, h, OFFSETS)
+    forcing = (1.07, fa, eps * nu * nu, omega, nu, 2.0 * zeta, 1.0)   # the drive contact's
     cases = {
         'chain alone': lambda n: _chain_alone(n, offsets),
         'closed-form evaluation': lambda n: _evaluations(
-            n, offsets, (zeta, damped, 1.07, har, hai, her, hei, omega, nu, nodes, n_nodes / h)),
-        'Taylor root': lambda n: _taylor_roots(
-            n, offsets, (1.07, fa, eps * nu * nu, omega, nu, 2.0 * zeta, 1.0)),
+            n, offsets, (zeta, damped, 1.07, har, hai, her, hei, omega, nu, nodes,
+                         nodes_per_length)),
+        'Taylor root': lambda n: _taylor_roots(n, offsets, forcing),
         'whole step map': lambda n: _whole_steps(n, offsets, rows),
     }
     for run in cases.values():   # compile
@@ -132,7 +132,7 @@ def main() -> None:
     for name in list(cases)[1:]:
         each = statistics.median(times[name])
         print(f'{name}: {each:.1f} ns per call, {each - alone:.1f} ns beyond the chain')
-    _, accepted = _taylor_roots(1000, offsets, (1.07, fa, eps * nu * nu, omega, nu, 2.0 * zeta, 1.0))
+    _, accepted = _taylor_roots(1000, offsets, forcing)
     print(f'(the Taylor root settled in {accepted} of 1000 calls)')
     print(f'load {load:.2f} to {machine_load():.2f}')
 

@@ -180,7 +180,8 @@ def test_the_node_table_holds_the_closed_form_transitions_at_every_node(omega, n
     h, zeta = 1.877321978911208, 0.04
     damped = math.sqrt(1.0 - zeta * zeta)
     n_nodes = math.ceil((max(1.0, omega, nu) + 2.0 * zeta) * h / (2.0 * exact.NODE_RHO))
-    nodes = exact._node_table(h, n_nodes, zeta, damped, omega, nu)
+    nodes = exact._node_table(h, zeta, damped, omega, nu)
+    assert nodes.shape == (n_nodes + 1, 17)
     for j, t in enumerate(np.linspace(0.0, h, n_nodes + 1)):
         phi1 = -math.expm1(-2.0 * zeta * t) / (2.0 * zeta)
         gap = [1.0, phi1, 0.0, math.exp(-2.0 * zeta * t), (t - phi1) / (2.0 * zeta), phi1]

@@ -224,11 +224,14 @@ def _phases_on(t, ca, sa, ce, se, omega, nu, nodes, nodes_per_length):
 
 
 @njit(cache=True)
-def _node_table(h, n_nodes, zeta, damped, omega, nu):
+def _node_table(h, zeta, damped, omega, nu):
     """Per node j h / n_nodes of a step: its offset, the gap's and the contact's
-    transitions (columns 1-6, 7-12) and both rotations (13-16). Each node's from the last
-    by one spacing's (off by a few ulps at the last node): the table is made on every call,
-    and 88 calls of cos and sin, then 44 of exp, sin and cos, were most of its time."""
+    transitions (columns 1-6, 7-12) and both rotations (13-16); n_nodes + 1 nodes, so that
+    an offset lies within half a spacing of one, over which the fastest motion turns by
+    NODE_RHO at most. Each node's from the last by one spacing's (off by a few ulps at the
+    last node): the table is made on every call, and 88 calls of cos and sin, then 44 of
+    exp, sin and cos, were most of its time."""
+    n_nodes = max(1, int(math.ceil((max(1.0, omega, nu) + 2.0 * zeta) * h / (2.0 * NODE_RHO))))
     nodes = np.empty((n_nodes + 1, 17))
     spacing = h / n_nodes
     turn_ca, turn_sa = math.cos(omega * spacing), math.sin(omega * spacing)
@@ -980,11 +983,8 @@ def advance_exact(state, clock, coefficients, te_kind, steps_per_strobe, steps_p
             full[ri, j] = t[j]
     rot_ca, rot_sa = math.cos(omega * h), math.sin(omega * h)
     rot_ce, rot_se = math.cos(nu * h), math.sin(nu * h)
-    # transitions and rotations tabled at n_nodes + 1 nodes over a step: an offset lies
-    # within half a spacing of one, over which the fastest motion turns by NODE_RHO at most
-    n_nodes = max(1, int(math.ceil((max(1.0, omega, nu) + two_zeta) * h / (2.0 * NODE_RHO))))
-    nodes = _node_table(h, n_nodes, zeta, damped, omega, nu)
-    nodes_per_length = n_nodes / h
+    nodes = _node_table(h, zeta, damped, omega, nu)   # transitions and rotations over a step
+    nodes_per_length = (nodes.shape[0] - 1) / h
     rows = _whole_step_rows(full, har, hai, her, hei, const, omega, nu, rot_ca, rot_sa, rot_ce,
                             rot_se)
     curve_per_bound = 0.125 * h * h       # the dip m h^2 / 8 a bound |x''| <= m allows
