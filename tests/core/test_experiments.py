@@ -34,7 +34,22 @@ def test_machine_state_prints_a_rate_per_wall_second_and_the_load():
     assert re.fullmatch(r'load [0-9.]+ to [0-9.]+', lines[1])
 
 
+def test_polynomial_steps_follow_the_tree_kernel_to_round_off_at_10_n_m():
+    # periodic impacts: a lead is only timed if it integrates the same motion, to round-off
+    out = run('polynomial_steps.py', '--amplitude', '10', '--seconds', '0.03', '--rounds', '1')
+    agreement = re.search(r'x against the tree kernel: (\S+) b over the first 3 ms, within '
+                          r'1e-10 b for ([0-9.]+) ms; impacts \(drive, back\): tree (\d+), (\d+), '
+                          r'polynomial (\d+), (\d+)', out)
+    assert agreement, out
+    assert float(agreement[1]) < 1e-12 and float(agreement[2]) >= 30.0, out
+    tree, poly = agreement.groups()[2:4], agreement.groups()[4:6]
+    assert tree == poly and int(tree[0]) > 0, out
+    assert re.search(r'simulated s per wall s: tree [0-9.]+, free extremes [0-9.]+, '
+                     r'polynomial [0-9.]+', out), out
+    assert '0 pieces taken by their ends' in out, out
+
+
 def test_each_script_explains_itself():
-    for script in ('primitives.py', 'machine_state.py'):
+    for script in ('primitives.py', 'machine_state.py', 'polynomial_steps.py'):
         out = run(script, '--help')
         assert out.startswith('usage: ') and 'python docs/experiments/' + script in out
