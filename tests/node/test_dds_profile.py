@@ -1,7 +1,11 @@
 """The simulator's Fast DDS profile: chosen only where the user has not chosen, a valid
 profile whose shared-memory segment holds a fast chunk, and in effect in the real process."""
 
+import os
 import re
+import shutil
+import signal
+import subprocess
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -11,6 +15,7 @@ from rclpy.serialization import serialize_message
 from lapping_sim.ros.dds_profile import (PROFILE, SEGMENT_BYTES, USER_SETTINGS,
                                          transports_in_use, use_simulator_profile)
 from lapping_sim.ros.sim_params import DEFAULT_SAMPLE_RATE
+from node_harness import Simulator
 
 NS = {'dds': 'http://www.eprosima.com'}
 
@@ -59,16 +64,20 @@ def test_the_profile_is_the_default_participant_with_a_segment_a_fast_chunk_fits
     assert SEGMENT_BYTES >= 8 * (deflection + force)
 
 
-def shared_memory_mappings(pid):
-    """Sizes in bytes of the Fast DDS shared-memory segments the process has mapped."""
-    sizes = []
+def shared_memory_segments(pid):
+    """Path and size in bytes of each Fast DDS shared-memory segment the process has mapped."""
+    segments = {}
     with open(f'/proc/{pid}/maps') as maps:
         for line in maps:
             fields = line.split()
             if len(fields) >= 6 and re.fullmatch(r'/dev/shm/fastdds_[0-9a-f]+', fields[5]):
                 start, end = (int(a, 16) for a in fields[0].split('-'))
-                sizes.append(end - start)
-    return sizes
+                segments[fields[5]] = segments.get(fields[5], 0) + end - start
+    return segments
+
+
+def shared_memory_mappings(pid):
+    return list(shared_memory_segments(pid).values())
 
 
 def test_the_running_simulator_maps_the_large_segment(ros, start_simulator):
@@ -89,3 +98,25 @@ def test_a_simulator_with_the_users_transports_keeps_them(ros, start_simulator, 
     assert ros.spin_until(lambda: len(forces) >= 3), sim.output()
     assert max(shared_memory_mappings(sim.proc.pid)) < SEGMENT_BYTES, sim.output()
     assert 'Fast DDS configured by FASTDDS_BUILTIN_TRANSPORTS=DEFAULT' in sim.output()
+
+
+def test_a_killed_simulators_segments_stay_until_fastdds_shm_clean(ros, tmp_path):
+    # the README's remedy for a simulator killed with SIGKILL: Fast DDS's own zombie cleaner
+    forces = ros.collect(LappingForce, '/killed/lapping/force')
+    sim = Simulator(tmp_path / 'simulator.log', namespace='/killed')
+    try:
+        assert ros.spin_until(lambda: len(forces) >= 3), sim.output()
+        # its own: only a simulator's participant has the large segment (this process's has
+        # Fast DDS's default, and the module's other simulators are stopped)
+        large = [path for path, size in shared_memory_segments(sim.proc.pid).items()
+                 if size >= SEGMENT_BYTES]
+    finally:
+        sim.stop(signal.SIGKILL)
+    assert large, sim.output()
+    assert all(os.path.exists(path) for path in large)   # left behind by the killed process
+    cleaner = shutil.which('fastdds')
+    assert cleaner, 'fastdds (Fast DDS tools) not on PATH'
+    done = subprocess.run([cleaner, 'shm', 'clean'], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert re.search(r'[1-9][0-9]* zombie segments cleaned', done.stdout), done.stdout
+    assert not any(os.path.exists(path) for path in large), done.stdout
