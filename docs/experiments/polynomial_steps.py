@@ -21,7 +21,7 @@ kernel runs beside both. All three integrate the same rig state (paper-regimes, 
 are compared with the tree's kernel's, and the impact counts with both.
 
 What it showed (2026-12-21, docs/exact-kernel-performance.md): the same motion as the
-tree's kernel to round-off at 10 N m, at 0.88x to 0.94x of the free-extremes kernel: a
+tree's kernel to round-off at 10 N m, at 0.88x to 0.95x of the free-extremes kernel: a
 crossing costs on the polynomial about what it costs on the closed form.
 """
 
@@ -205,16 +205,18 @@ def _first_root(g, u0, u1, tol, stack, ends, work, counts):
     """The first bracket [a, b] within [u0, u1] holding exactly one root of the polynomial
     whose Bernstein coefficients on [u0, u1] are g (positive inside the region; g[0] known
     to lie inside), or (-1, -1) if none. Halved by de Casteljau where the signs decide
-    nothing; after MAX_DEPTH halvings a piece is taken by its ends' signs (counted)."""
+    nothing; after MAX_DEPTH halvings a piece is taken by its ends' signs (counted as
+    undecided)."""
     top = 0
     for i in range(DEGREE + 1):
         stack[0, i] = g[i]
     ends[0, 0], ends[0, 1], ends[0, 2] = u0, u1, 0.0
     while top >= 0:
         a, b, depth = ends[top, 0], ends[top, 1], ends[top, 2]
-        inside, unsure, changes = _signs(stack[top], tol)
         if a == u0:   # the start is inside: its coefficient decides nothing
             inside, unsure, changes = _signs_from_start(stack[top], tol)
+        else:
+            inside, unsure, changes = _signs(stack[top], tol)
         if inside:
             top -= 1
             continue
@@ -266,8 +268,8 @@ def _polygon_root(g, a, b):
 def advance_poly(x, v, k, region, n_steps, coefficients, rows, nodes, particular, power,
                  bernstein, samples, counts):
     """n_steps exact steps of the sine-TE rig from (x, x') at step k in region; samples
-    (x, x', W at each step's end) and counts (fallbacks, slow steps, crossings, drive and
-    back impacts); returns the state, step and region after them."""
+    (x, x', W at each step's end) and counts (undecided pieces, slow steps, crossings, drive
+    and back impacts); returns the state, step and region after them."""
     c = coefficients
     h, omega, nu = c[kernel.C_STEP], c[kernel.C_OMEGA], c[kernel.C_NU]
     zeta = c[kernel.C_ZETA]
@@ -385,8 +387,11 @@ def advance_poly(x, v, k, region, n_steps, coefficients, rows, nodes, particular
                         wn = 0.5 * (lo + hi)
                     w = wn
                     slope = f1
-                counts[2] += 1
                 u_root = 0.5 * (w + 1.0)
+                if u_root <= u_start + 1e-12:   # Halley went back to the segment's own start
+                    counts[0] += 1
+                    break
+                counts[2] += 1
                 t_root = u_root * h
                 v_root = slope * 2.0 / h
                 qca, qsa, qce, qse = exact._phases_on(t_root, ca, sa, ce, se, omega, nu, nodes,
@@ -491,7 +496,7 @@ def main() -> None:
                   f'tree {impacts[0]}, {impacts[1]}, polynomial {counts[3]}, {counts[4]}',
                   flush=True)
             print(f'  polynomial per step: {counts[1] / n:.3f} slow, {counts[2] / n:.3f} '
-                  f'crossings; {counts[0]} pieces taken by their ends; tables made in '
+                  f'crossings; {counts[0]} undecided pieces; tables made in '
                   f'{built:.1f} s, truncated by at most {bounds.max():.1e}', flush=True)
 
 if __name__ == '__main__':

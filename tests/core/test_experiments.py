@@ -46,7 +46,7 @@ def test_polynomial_steps_follow_the_tree_kernel_to_round_off_at_10_n_m():
     assert tree == poly and int(tree[0]) > 0, out
     assert re.search(r'simulated s per wall s: tree [0-9.]+, free extremes [0-9.]+, '
                      r'polynomial [0-9.]+', out), out
-    assert '0 pieces taken by their ends' in out, out
+    assert '0 undecided pieces' in out, out
 
 
 def test_each_script_explains_itself():
