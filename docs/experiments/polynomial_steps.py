@@ -170,17 +170,18 @@ def _product(table, ri, x, v, ca, sa, ce, se, out):
 
 
 @njit(inline='always')
-def _signs(g, tol):
-    """(all inside by more than tol, any within tol of zero, sign changes)."""
+def _signs(g, tol, from_start):
+    """(all inside by more than tol, any within tol of zero, sign changes) of g; from_start:
+    g[0] is taken as inside (a piece starting at a known state), whatever its rounding."""
     inside = True
     unsure = False
     changes = 0
-    for i in range(DEGREE + 1):
+    for i in range(1 if from_start else 0, DEGREE + 1):
         if g[i] <= tol:
             inside = False
         if abs(g[i]) <= tol:
             unsure = True
-        if i > 0 and (g[i] > 0.0) != (g[i - 1] > 0.0):
+        if i > 0 and (g[i] > 0.0) != ((g[i - 1] > 0.0) or (from_start and i == 1)):
             changes += 1
     return inside, unsure, changes
 
@@ -204,7 +205,8 @@ def _split(g, at, left, right, work):
 def _first_root(g, u0, u1, tol, stack, ends, work, counts):
     """The first bracket [a, b] within [u0, u1] holding exactly one root of the polynomial
     whose Bernstein coefficients on [u0, u1] are g (positive inside the region; g[0] known
-    to lie inside), or (-1, -1) if none. Halved by de Casteljau where the signs decide
+    to lie inside), with a first guess of the root in it: (a, b, guess), or (-1, -1, -1)
+    if none. Halved by de Casteljau where the signs decide
     nothing; after MAX_DEPTH halvings a piece is taken by its ends' signs (counted as
     undecided)."""
     top = 0
@@ -213,10 +215,8 @@ def _first_root(g, u0, u1, tol, stack, ends, work, counts):
     ends[0, 0], ends[0, 1], ends[0, 2] = u0, u1, 0.0
     while top >= 0:
         a, b, depth = ends[top, 0], ends[top, 1], ends[top, 2]
-        if a == u0:   # the start is inside: its coefficient decides nothing
-            inside, unsure, changes = _signs_from_start(stack[top], tol)
-        else:
-            inside, unsure, changes = _signs(stack[top], tol)
+        # a piece at the start: the start is inside, its coefficient decides nothing
+        inside, unsure, changes = _signs(stack[top], tol, a == u0)
         if inside:
             top -= 1
             continue
@@ -235,24 +235,6 @@ def _first_root(g, u0, u1, tol, stack, ends, work, counts):
         ends[top + 1, 0], ends[top + 1, 1], ends[top + 1, 2] = a, mid, depth + 1
         top += 1
     return -1.0, -1.0, -1.0
-
-
-@njit(inline='always')
-def _signs_from_start(g, tol):
-    """_signs with g[0] taken as inside (a piece starting at a known state)."""
-    inside = True
-    unsure = False
-    changes = 0
-    for i in range(1, DEGREE + 1):
-        if g[i] <= tol:
-            inside = False
-        if abs(g[i]) <= tol:
-            unsure = True
-        if i > 1 and (g[i] > 0.0) != (g[i - 1] > 0.0):
-            changes += 1
-    if g[1] <= 0.0:
-        changes += 1
-    return inside, unsure, changes
 
 
 @njit(inline='always')
@@ -331,7 +313,7 @@ def advance_poly(x, v, k, region, n_steps, coefficients, rows, nodes, particular
                     for i in range(DEGREE + 1):
                         g[i] = sign * (bern[i] - boundary)
                     if u_start == 0.0:
-                        inside, unsure, changes = _signs_from_start(g, tol)
+                        inside, unsure, changes = _signs(g, tol, True)
                         if inside:
                             continue
                         if not unsure and changes == 1 and g[DEGREE] < 0.0:
@@ -339,7 +321,7 @@ def advance_poly(x, v, k, region, n_steps, coefficients, rows, nodes, particular
                         else:
                             a, b, r = _first_root(g, 0.0, 1.0, tol, stack, ends, work, counts)
                     else:
-                        inside, unsure, changes = _signs(g, tol)
+                        inside, unsure, changes = _signs(g, tol, False)
                         if inside or (not unsure and changes == 1 and g[0] < 0.0 < g[DEGREE]):
                             continue   # none, or only the root the segment starts at
                         _split(g, u_start, left, right, work)

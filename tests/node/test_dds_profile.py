@@ -76,15 +76,11 @@ def shared_memory_segments(pid):
     return segments
 
 
-def shared_memory_mappings(pid):
-    return list(shared_memory_segments(pid).values())
-
-
 def test_the_running_simulator_maps_the_large_segment(ros, start_simulator):
     forces = ros.collect(LappingForce, 'lapping/force')
     sim = start_simulator()
     assert ros.spin_until(lambda: len(forces) >= 3), sim.output()
-    assert max(shared_memory_mappings(sim.proc.pid)) >= SEGMENT_BYTES, sim.output()
+    assert max(shared_memory_segments(sim.proc.pid).values()) >= SEGMENT_BYTES, sim.output()
     assert f'Fast DDS profile {PROFILE}' in sim.output()
     # stopped, so that the next simulator, which maps the segments of the participants it
     # hears from, cannot show this one's
@@ -96,7 +92,7 @@ def test_a_simulator_with_the_users_transports_keeps_them(ros, start_simulator, 
     forces = ros.collect(LappingForce, '/own_transports/lapping/force')
     sim = start_simulator(namespace='/own_transports')
     assert ros.spin_until(lambda: len(forces) >= 3), sim.output()
-    assert max(shared_memory_mappings(sim.proc.pid)) < SEGMENT_BYTES, sim.output()
+    assert max(shared_memory_segments(sim.proc.pid).values()) < SEGMENT_BYTES, sim.output()
     assert 'Fast DDS configured by FASTDDS_BUILTIN_TRANSPORTS=DEFAULT' in sim.output()
 
 
@@ -106,8 +102,8 @@ def test_a_killed_simulators_segments_stay_until_fastdds_shm_clean(ros, tmp_path
     sim = Simulator(tmp_path / 'simulator.log', namespace='/killed')
     try:
         assert ros.spin_until(lambda: len(forces) >= 3), sim.output()
-        # its own: only a simulator's participant has the large segment (this process's has
-        # Fast DDS's default, and the module's other simulators are stopped)
+        # its own: only a simulator on its profile has the large segment (this process has
+        # Fast DDS's default, as has the module's simulator still running)
         large = [path for path, size in shared_memory_segments(sim.proc.pid).items()
                  if size >= SEGMENT_BYTES]
     finally:
