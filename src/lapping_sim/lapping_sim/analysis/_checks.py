@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import AnalysisError, InsufficientDataError
+from lapping_sim.analysis.errors import AnalysisError, InsufficientDataError
 
 FloatArray = NDArray[np.float64]
 

@@ -16,9 +16,9 @@ import statistics
 import time
 from typing import Any
 
-from ..core.params import DEFAULT_PUBLISH_SAMPLE_RATE
-from .settings import DEFAULT_SETTINGS, REFRESH_PERIOD, AnalysisSettings
-from .stream import Analyser, chunks_from_rig
+from lapping_sim.analysis.settings import DEFAULT_SETTINGS, REFRESH_PERIOD, AnalysisSettings
+from lapping_sim.analysis.stream import Analyser, chunks_from_rig
+from lapping_sim.core.params import DEFAULT_PUBLISH_SAMPLE_RATE
 
 SAMPLE_RATE = DEFAULT_PUBLISH_SAMPLE_RATE   # Hz, what the simulator node publishes by default
 CHUNK_SECONDS = 0.01        # s simulated per chunk (node: chunk_period 0.01 s x real_time_factor 1)
@@ -30,8 +30,8 @@ def run_benchmark(sample_rate: float = SAMPLE_RATE, amplitude: float = AMPLITUDE
                   rounds: int = 7, settings: AnalysisSettings = DEFAULT_SETTINGS,
                   preset: str = 'paper-regimes') -> dict[str, Any]:
     """Figures of one run; times are medians over rounds (wall clock, one core)."""
-    from ..core.presets import load_preset
-    from ..core.rig import LappingRig
+    from lapping_sim.core.presets import load_preset
+    from lapping_sim.core.rig import LappingRig
 
     rig = LappingRig(load_preset(preset))
     rig.amplitude = amplitude

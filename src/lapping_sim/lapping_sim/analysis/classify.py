@@ -22,15 +22,15 @@ from typing import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import positive
-from .contact import (CONTACT_NAMES, CONTACT_NONE, ContactSummary, contact_from_counts,
-                      contact_from_samples)
-from .errors import AnalysisError
-from .lyapunov import LyapunovEstimate, flow_lyapunov, rosenstein
-from .period import detect_period_detail
-from .settings import DEFAULT_SETTINGS, AnalysisSettings
-from .spectrum import force_character
-from .zero_one import zero_one_test
+from lapping_sim.analysis._checks import positive
+from lapping_sim.analysis.contact import (CONTACT_NAMES, CONTACT_NONE, ContactSummary,
+                                          contact_from_counts, contact_from_samples)
+from lapping_sim.analysis.errors import AnalysisError
+from lapping_sim.analysis.lyapunov import LyapunovEstimate, flow_lyapunov, rosenstein
+from lapping_sim.analysis.period import detect_period_detail
+from lapping_sim.analysis.settings import DEFAULT_SETTINGS, AnalysisSettings
+from lapping_sim.analysis.spectrum import force_character
+from lapping_sim.analysis.zero_one import zero_one_test
 
 # Codes of lapping_msgs/RegimeClassification.
 REGIME_INSUFFICIENT_DATA = 0

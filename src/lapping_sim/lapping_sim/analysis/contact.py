@@ -14,10 +14,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..core.contact import (CONTACT_DOUBLE_SIDED, CONTACT_NAMES, CONTACT_NONE,  # noqa: F401
-                            CONTACT_SINGLE_SIDED, contact_type_of)
-from ._checks import count, positive, series
-from .errors import AnalysisError
+from lapping_sim.analysis._checks import count, positive, series
+from lapping_sim.analysis.errors import AnalysisError
+from lapping_sim.core.contact import (CONTACT_DOUBLE_SIDED, CONTACT_NAMES,  # noqa: F401
+                                      CONTACT_NONE, CONTACT_SINGLE_SIDED, contact_type_of)
 
 
 @dataclass(frozen=True)

@@ -22,8 +22,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
-from ._checks import count, positive, series
-from .errors import AnalysisError, InsufficientDataError
+from lapping_sim.analysis._checks import count, positive, series
+from lapping_sim.analysis.errors import AnalysisError, InsufficientDataError
 
 MAP_DIMENSION = 4               # embedding dimension for strobe (map) series
 FLOW_DIMENSION = 5              # for sampled flows (x, x', two forcing phases: attractor dim < 2.5)

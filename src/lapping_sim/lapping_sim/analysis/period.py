@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._checks import count, series
-from .errors import AnalysisError
+from lapping_sim.analysis._checks import count, series
+from lapping_sim.analysis.errors import AnalysisError
 
 MAX_PERIOD = 16                 # strobes; beyond it a periodic orbit is reported as no period
 RELATIVE_TOLERANCE = 1e-3       # 1, of each coordinate's peak-to-peak range over the window

@@ -6,8 +6,8 @@ import math
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-from . import lyapunov, period, spectrum, zero_one
-from .errors import AnalysisError
+from lapping_sim.analysis import lyapunov, period, spectrum, zero_one
+from lapping_sim.analysis.errors import AnalysisError
 
 
 # s of simulated time between verdicts of the analyser node and of lapping-analyse

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.signal import welch
 
-from ._checks import count, positive, series
+from lapping_sim.analysis._checks import count, positive, series
 
 SEGMENT = 1024                  # samples per Welch segment (the entropy is normalised by its bin count)
 

@@ -18,9 +18,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .classify import (REGIME_INSUFFICIENT_DATA, REGIME_NAMES, ChunkStats, Verdict, classify)
-from .contact import CONTACT_NONE
-from .settings import DEFAULT_SETTINGS, AnalysisSettings
+from lapping_sim.analysis.classify import (REGIME_INSUFFICIENT_DATA, REGIME_NAMES, ChunkStats,
+                                           Verdict, classify)
+from lapping_sim.analysis.contact import CONTACT_NONE
+from lapping_sim.analysis.settings import DEFAULT_SETTINGS, AnalysisSettings
 
 EMPTY = np.zeros(0)
 MAX_PROBLEMS = 20   # problems kept word for word in one verdict's evidence (memory bound)

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import count, series
-from .errors import AnalysisError
+from lapping_sim.analysis._checks import count, series
+from lapping_sim.analysis.errors import AnalysisError
 
 MIN_LENGTH = 1000               # points; Gottwald & Melbourne (2009) work with N >= 1000 (their figures use 2000+)
 C_COUNT = 100                   # random c values, as in Gottwald & Melbourne (2009)

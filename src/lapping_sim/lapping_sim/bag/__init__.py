@@ -4,10 +4,10 @@ Nothing in this subpackage imports rclpy; the recorder node (lapping_sim.recorde
 feeds it the serialized bytes it receives.
 """
 
-from .errors import (BagConfigError, BagError, BagExistsError, BagFormatError, BagPathError,
-                     BagWriteError, CdrError, DefinitionNotFoundError)
-from .metadata import BagMetadata, FileInfo, TopicInfo
-from .writer import BagWriter
+from lapping_sim.bag.errors import (BagConfigError, BagError, BagExistsError, BagFormatError,
+                                    BagPathError, BagWriteError, CdrError, DefinitionNotFoundError)
+from lapping_sim.bag.metadata import BagMetadata, FileInfo, TopicInfo
+from lapping_sim.bag.writer import BagWriter
 
 __all__ = ['BagConfigError', 'BagError', 'BagExistsError', 'BagFormatError', 'BagMetadata',
            'BagPathError', 'BagWriteError', 'BagWriter', 'CdrError', 'DefinitionNotFoundError',

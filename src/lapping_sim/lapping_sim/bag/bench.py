@@ -25,8 +25,8 @@ import time
 
 import numpy as np
 
-from .cdr import header_sequence_offset
-from .writer import BagWriter
+from lapping_sim.bag.cdr import header_sequence_offset
+from lapping_sim.bag.writer import BagWriter
 
 T0 = 1_700_000_000_000_000_000
 
@@ -148,7 +148,7 @@ def recorder_cpu(directory, window=10.0, write=print):
             f.close()
     report = open(logs['rec_out'].name).read()
     write(report.strip())
-    from .metadata import BagMetadata
+    from lapping_sim.bag.metadata import BagMetadata
     meta = BagMetadata.load(bag_dir)
     force = meta.topics.get('/lapping/force')
     return {'recorder_cpu_share': (c1 - c0) / (w1 - w0),

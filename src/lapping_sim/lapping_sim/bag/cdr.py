@@ -22,7 +22,7 @@ encapsulations (0x0006 / 0x0007) cap alignment at 4 bytes and are read too.
 
 import struct
 
-from .errors import CdrError
+from lapping_sim.bag.errors import CdrError
 
 ENCAPSULATION_HEADER = 4
 # encapsulation id -> (byte order, largest alignment)

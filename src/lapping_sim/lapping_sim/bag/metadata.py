@@ -38,8 +38,8 @@ from dataclasses import dataclass, field
 
 import yaml
 
-from .errors import BagFormatError, BagPathError
-from .qos import parse_profiles
+from lapping_sim.bag.errors import BagFormatError, BagPathError
+from lapping_sim.bag.qos import parse_profiles
 
 VERSION = 9
 FILENAME = 'metadata.yaml'

@@ -7,9 +7,9 @@ import re
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
-from .errors import BagFormatError
-from .metadata import FILENAME, NO_TIME, BagMetadata
-from .qos import parse_profiles
+from lapping_sim.bag.errors import BagFormatError
+from lapping_sim.bag.metadata import FILENAME, NO_TIME, BagMetadata
+from lapping_sim.bag.qos import parse_profiles
 
 
 def _split_index(name):

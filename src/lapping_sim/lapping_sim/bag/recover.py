@@ -19,11 +19,11 @@ from mcap.records import Attachment, Channel, Chunk, DataEnd, Footer, Message, M
 from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
 
-from .errors import BagError, BagFormatError, BagPathError
-from .metadata import BagMetadata, FileInfo, TopicInfo
-from .qos import parse_profiles
-from .reader import bag_files, read_summary, summary_topics
-from .writer import DEFAULT_ROS_DISTRO, LIBRARY, PROFILE, FileSink
+from lapping_sim.bag.errors import BagError, BagFormatError, BagPathError
+from lapping_sim.bag.metadata import BagMetadata, FileInfo, TopicInfo
+from lapping_sim.bag.qos import parse_profiles
+from lapping_sim.bag.reader import bag_files, read_summary, summary_topics
+from lapping_sim.bag.writer import DEFAULT_ROS_DISTRO, LIBRARY, PROFILE, FileSink
 
 
 @dataclass

@@ -20,7 +20,7 @@ Everything here is pure except :func:`share_dir_loader`, which reads files.
 import os
 import re
 
-from .errors import DefinitionNotFoundError
+from lapping_sim.bag.errors import DefinitionNotFoundError
 
 DELIMITER = '=' * 80
 ENCODING = 'ros2msg'

@@ -14,9 +14,9 @@ before any, from when the topic was added.
 import math
 from dataclasses import dataclass
 
-from .cdr import header_sequence
-from .errors import CdrError
-from .schema import has_header_sequence
+from lapping_sim.bag.cdr import header_sequence
+from lapping_sim.bag.errors import CdrError
+from lapping_sim.bag.schema import has_header_sequence
 
 OK, WARN, ERROR = 0, 1, 2   # diagnostic_msgs/DiagnosticStatus levels
 

@@ -36,10 +36,10 @@ import os
 
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, IndexType, Writer
 
-from . import schema as schemas
-from .errors import BagConfigError, BagExistsError, BagPathError, BagWriteError
-from .metadata import BagMetadata, FileInfo, TopicInfo
-from .qos import profiles_yaml
+from lapping_sim.bag import schema as schemas
+from lapping_sim.bag.errors import BagConfigError, BagExistsError, BagPathError, BagWriteError
+from lapping_sim.bag.metadata import BagMetadata, FileInfo, TopicInfo
+from lapping_sim.bag.qos import profiles_yaml
 
 PROFILE = 'ros2'
 LIBRARY = f'lapping_sim bag; {LIBRARY_IDENTIFIER}'

@@ -16,12 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.classify import Verdict
-from ..analysis.settings import REFRESH_PERIOD, AnalysisSettings
-from ..analysis.stream import Analyser
-from ..core.presets import DEFAULT_PRESET, load_preset, preset_names
-from ..ros.messages import RigStream
-from ..ros.replay import RIG_TOPICS, BagError, read_messages
+from lapping_sim.analysis.classify import Verdict
+from lapping_sim.analysis.settings import REFRESH_PERIOD, AnalysisSettings
+from lapping_sim.analysis.stream import Analyser
+from lapping_sim.core.presets import DEFAULT_PRESET, load_preset, preset_names
+from lapping_sim.ros.messages import RigStream
+from lapping_sim.ros.replay import RIG_TOPICS, BagError, read_messages
 
 # Samples kept per segment for the plots (the analysis itself keeps its own window).
 PLOT_SAMPLES = 200_000
@@ -143,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
         Path(args.json).write_text(json.dumps(json_safe(document), indent=1))
         print(f'json: {args.json}')
     if args.plots:
-        from ..plots import plot_analysis
+        from lapping_sim.plots import plot_analysis
         for path in plot_analysis(segments, verdicts, args.plots):
             print(f'plot: {path}')
     return 0

@@ -3,9 +3,9 @@
 import argparse
 import sys
 
-from ..bag.errors import BagError
-from ..bag.reader import info_text
-from ..bag.recover import recover
+from lapping_sim.bag.errors import BagError
+from lapping_sim.bag.reader import info_text
+from lapping_sim.bag.recover import recover
 
 
 def cmd_info(args):

@@ -8,14 +8,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core import bench
-from ..core.errors import ParameterError, PresetError
-from ..core.params import parameter_info
-from ..core.presets import DEFAULT_PRESET, load_parameter_file, load_preset, preset_names
-from ..core.rig import LappingRig
-from ..core.simulate import ProgressPrinter, simulate
-from ..studies.axes import numeric_parameters
-from ..studies.errors import StudyError
+from lapping_sim.core import bench
+from lapping_sim.core.errors import ParameterError, PresetError
+from lapping_sim.core.params import parameter_info
+from lapping_sim.core.presets import DEFAULT_PRESET, load_parameter_file, load_preset, preset_names
+from lapping_sim.core.rig import LappingRig
+from lapping_sim.core.simulate import ProgressPrinter, simulate
+from lapping_sim.studies.axes import numeric_parameters
+from lapping_sim.studies.errors import StudyError
 
 DEFAULT_SCENARIO = (0.0, 10.0, 16.5)   # N m: the paper's three regimes
 DEFAULT_MAP_X = 'ultrasonic_amplitude=0:20:81'   # T_a in 0.25 N m steps
@@ -46,7 +46,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         np.savez_compressed(args.out, **run.arrays)
         _log(f'wrote {args.out}')
     if args.plot:
-        from ..plots import plot_runs
+        from lapping_sim.plots import plot_runs
         _log(f'wrote {plot_runs([run], args.plot, title=args.preset)}')
     print(run.summary())
     return 0 if run.status == 0 else 3
@@ -61,7 +61,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
                              ProgressPrinter(f'T_a={amplitude:g}', _log)))
         print(runs[-1].summary(), flush=True)
     if args.plot_dir:
-        from ..plots import plot_runs
+        from lapping_sim.plots import plot_runs
         path = plot_runs(runs, Path(args.plot_dir) / 'scenario.png',
                          title=f'{args.preset}: the route to chaos as T_a rises')
         print(f'plots: {path}')
@@ -82,9 +82,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from ..plots import plot_sweep
-    from ..studies.map import run_study
-    from ..studies.sweep import parse_range, sweep_points, sweep_study
+    from lapping_sim.plots import plot_sweep
+    from lapping_sim.studies.map import run_study
+    from lapping_sim.studies.sweep import parse_range, sweep_points, sweep_study
     try:
         amplitudes = parse_range(args.amplitude)
     except ValueError as error:
@@ -112,7 +112,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _map_bench(args: argparse.Namespace) -> int:
-    from ..studies import bench
+    from lapping_sim.studies import bench
     figures = bench.run(rig_from(args).params, args.settle, args.window, _log)
     print(f'sweep (full analysis) {figures["sweep_points_per_second"]:.3g} points/s per core; '
           f'map {figures["map_points_per_second_1"]:.3g} points/s on 1 worker '
@@ -127,9 +127,10 @@ def _map_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_map(args: argparse.Namespace) -> int:
-    from ..plots import plot_map
-    from ..studies.axes import parse_axis
-    from ..studies.map import DIRECTIONS, Study, operating_line, run_study, write_operating_line
+    from lapping_sim.plots import plot_map
+    from lapping_sim.studies.axes import parse_axis
+    from lapping_sim.studies.map import (DIRECTIONS, Study, operating_line, run_study,
+                                         write_operating_line)
     if args.bench:
         return _map_bench(args)
     params = rig_from(args).params

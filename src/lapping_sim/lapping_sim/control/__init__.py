@@ -6,6 +6,6 @@ verdict; offline.run_offline runs the controller's lockstep loop against the cor
 The ROS node is lapping_sim.ros.controller_node.
 """
 
-from .search import AmplitudeSearch, Probe, SearchSettings
+from lapping_sim.control.search import AmplitudeSearch, Probe, SearchSettings
 
 __all__ = ['AmplitudeSearch', 'Probe', 'SearchSettings']

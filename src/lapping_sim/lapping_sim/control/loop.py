@@ -23,7 +23,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from .search import UNSETTLED
+from lapping_sim.control.search import UNSETTLED
 
 
 class RefreshSchedule:

@@ -13,15 +13,15 @@ from dataclasses import dataclass, field
 from types import SimpleNamespace
 from typing import Any
 
-from ..analysis.classify import Verdict
-from ..analysis.settings import AnalysisSettings
-from ..analysis.stream import Analyser
-from ..core.params import RigParameters
-from ..core.presets import load_preset
-from ..core.rig import LappingRig
-from ..ros.messages import RigStream
-from .loop import DONE, PROBE, ControlLoop, Settled
-from .search import AmplitudeSearch, SearchSettings
+from lapping_sim.analysis.classify import Verdict
+from lapping_sim.analysis.settings import AnalysisSettings
+from lapping_sim.analysis.stream import Analyser
+from lapping_sim.control.loop import DONE, PROBE, ControlLoop, Settled
+from lapping_sim.control.search import AmplitudeSearch, SearchSettings
+from lapping_sim.core.params import RigParameters
+from lapping_sim.core.presets import load_preset
+from lapping_sim.core.rig import LappingRig
+from lapping_sim.ros.messages import RigStream
 
 
 @dataclass

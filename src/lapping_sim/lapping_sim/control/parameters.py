@@ -2,7 +2,7 @@
 of them): name, default, description, unit, enforced range, read-only. The search settings
 are read once, at start (read-only); the node re-reads the others as it runs."""
 
-from .search import SETTING_HELP, SearchSettings
+from lapping_sim.control.search import SETTING_HELP, SearchSettings
 
 MAX_STEP_CHUNKS = 10_000   # the simulator's bound on one lapping/step request
 

@@ -39,10 +39,10 @@ import math
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
-from ..analysis.classify import (REGIME_CHAOTIC, REGIME_INSUFFICIENT_DATA, REGIME_NAMES,
-                                 REGIME_NO_SEPARATION, REGIME_PERIODIC_IMPACTS,
-                                 REGIME_QUASI_PERIODIC, REGIME_TRANSIENT)
-from ..core.errors import ParameterError
+from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_INSUFFICIENT_DATA, REGIME_NAMES,
+                                           REGIME_NO_SEPARATION, REGIME_PERIODIC_IMPACTS,
+                                           REGIME_QUASI_PERIODIC, REGIME_TRANSIENT)
+from lapping_sim.core.errors import ParameterError
 
 # Descriptions (with units) of the SearchSettings fields, for node parameters and --help.
 SETTING_HELP = {

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, fields, replace
 from fractions import Fraction
 from typing import Any, Mapping
 
-from .errors import ParameterError
+from lapping_sim.core.errors import ParameterError
 
 TE_KINDS = ('none', 'sine', 'parabolic')
 INTEGRATORS = ('exact', 'rk4')

@@ -12,8 +12,8 @@ from typing import Any
 
 import yaml
 
-from .errors import ParameterError, PresetError
-from .params import RigParameters, parameter_names
+from lapping_sim.core.errors import ParameterError, PresetError
+from lapping_sim.core.params import RigParameters, parameter_names
 
 PRESET_DIR = Path(__file__).resolve().parent.parent / 'presets'
 DEFAULT_PRESET = 'paper-regimes'

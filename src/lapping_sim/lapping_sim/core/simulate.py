@@ -9,8 +9,8 @@ from typing import Callable
 
 import numpy as np
 
-from .contact import CONTACT_NAMES, contact_from_impacts
-from .rig import Chunk, LappingRig
+from lapping_sim.core.contact import CONTACT_NAMES, contact_from_impacts
+from lapping_sim.core.rig import Chunk, LappingRig
 
 # A long run is cut into chunks of this much simulated time, so that memory
 # stays bounded and progress can be reported; chunking changes nothing.

@@ -23,16 +23,17 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_msgs.msg import Header
 
-from . import qos as profiles
-from ..analysis.stream import Analyser
-from ..bag.stats import publisher_key
-from .messages import RigStream, verdict_values
-from .node_main import run
-from .node_parameters import analyser_specs, analysis_settings, check_analysis
-from .parameters import NodeParameters, help_lines
-from .rig_messages import to_time
-from .watch import (ClassifierWorker, InputWatch, bound_native_heap, classification_row,
-                    diagnostic_array, stale_verdict, trim_native_heap)
+from lapping_sim.analysis.stream import Analyser
+from lapping_sim.bag.stats import publisher_key
+from lapping_sim.ros import qos as profiles
+from lapping_sim.ros.messages import RigStream, verdict_values
+from lapping_sim.ros.node_main import run
+from lapping_sim.ros.node_parameters import analyser_specs, analysis_settings, check_analysis
+from lapping_sim.ros.parameters import NodeParameters, help_lines
+from lapping_sim.ros.rig_messages import to_time
+from lapping_sim.ros.watch import (ClassifierWorker, InputWatch, bound_native_heap,
+                                   classification_row, diagnostic_array, stale_verdict,
+                                   trim_native_heap)
 
 
 HELP = '\n'.join(['', 'Subscribes lapping/force, lapping/deflection, lapping/poincare; publishes',

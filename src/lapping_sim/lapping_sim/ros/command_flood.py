@@ -23,8 +23,8 @@ from lapping_msgs.msg import LappingForce
 from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import Float64
 
-from . import qos
-from .node_bench import simulator_executable
+from lapping_sim.ros import qos
+from lapping_sim.ros.node_bench import simulator_executable
 
 VALUES = (math.nan, math.inf, -1.0, 1e300, 1e-320, 5.0, 12.0)
 

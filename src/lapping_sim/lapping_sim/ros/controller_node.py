@@ -20,14 +20,14 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from std_msgs.msg import Float64
 
-from . import qos as profiles
-from ..control.loop import DONE, PROBE, STEP, ControlLoop
-from ..control.parameters import SEARCH_PARAMETERS
-from ..control.search import AmplitudeSearch, SearchSettings
-from .messages import stamp_seconds
-from .node_main import run
-from .node_parameters import CONTROLLER, check_search
-from .parameters import NodeParameters, help_lines
+from lapping_sim.control.loop import DONE, PROBE, STEP, ControlLoop
+from lapping_sim.control.parameters import SEARCH_PARAMETERS
+from lapping_sim.control.search import AmplitudeSearch, SearchSettings
+from lapping_sim.ros import qos as profiles
+from lapping_sim.ros.messages import stamp_seconds
+from lapping_sim.ros.node_main import run
+from lapping_sim.ros.node_parameters import CONTROLLER, check_search
+from lapping_sim.ros.parameters import NodeParameters, help_lines
 
 
 def guarded(callback):

@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis.classify import Verdict
-from ..analysis.stream import SampleChunk, StrobeChunk
+from lapping_sim.analysis.classify import Verdict
+from lapping_sim.analysis.stream import SampleChunk, StrobeChunk
 
 # Fields of lapping_msgs/RegimeClassification filled from a Verdict.
 VERDICT_FIELDS = ('regime', 'regime_name', 'period', 'contact_type',

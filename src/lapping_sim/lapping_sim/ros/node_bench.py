@@ -43,13 +43,13 @@ from rclpy.parameter_client import AsyncParameterClient
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64
 
-from ..bag.cdr import ENCAPSULATION_HEADER, header_sequence, header_sequence_offset
-from ..core.bench import machine_load
-from ..core.params import DEFAULT_PUBLISH_SAMPLE_RATE
-from ..core.presets import load_preset
-from ..core.rig import LappingRig
-from . import qos
-from .rig_messages import chunk_messages
+from lapping_sim.bag.cdr import ENCAPSULATION_HEADER, header_sequence, header_sequence_offset
+from lapping_sim.core.bench import machine_load
+from lapping_sim.core.params import DEFAULT_PUBLISH_SAMPLE_RATE
+from lapping_sim.core.presets import load_preset
+from lapping_sim.core.rig import LappingRig
+from lapping_sim.ros import qos
+from lapping_sim.ros.rig_messages import chunk_messages
 
 FACTORS = (1, 2, 5, 10, 15, 20, 25, 30, 40, 50, 60, 70, 80, 100)
 Received = namedtuple('Received', 'wall stamp sequence sample_period amplitude')

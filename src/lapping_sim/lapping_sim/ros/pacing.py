@@ -6,7 +6,7 @@ Plain Python (no rclpy): the node passes its logger and the steady clock's readi
 import math
 import time
 
-from ..core.rig import LappingRig
+from lapping_sim.core.rig import LappingRig
 
 MAX_CATCH_UP = 10  # chunk periods one chunk may integrate after the timer missed some
 

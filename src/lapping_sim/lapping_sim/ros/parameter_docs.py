@@ -4,10 +4,10 @@ so that they cannot drift: `python -m lapping_sim.ros.parameter_docs` prints the
 
 from pathlib import Path
 
-from ..core.presets import DEFAULT_PRESET
-from .node_parameters import CONTROLLER, RECORDER, SCENARIO_PLAYER, analyser_specs
-from .parameters import markdown_table
-from .sim_params import NODE, rig_specs
+from lapping_sim.core.presets import DEFAULT_PRESET
+from lapping_sim.ros.node_parameters import CONTROLLER, RECORDER, SCENARIO_PLAYER, analyser_specs
+from lapping_sim.ros.parameters import markdown_table
+from lapping_sim.ros.sim_params import NODE, rig_specs
 
 FOOTNOTE = ('\\* also refused where, together with the other parameters, the constraint its '
             'description states (`ros2 param describe`) is not met.')

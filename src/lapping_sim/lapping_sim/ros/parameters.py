@@ -30,7 +30,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 from rclpy.exceptions import ParameterNotDeclaredException
 from rclpy.parameter import Parameter
 
-from ..core.errors import ParameterError
+from lapping_sim.core.errors import ParameterError
 
 # Parameters every rclpy node may be given without declaring them itself.
 STANDARD = ('use_sim_time', 'start_type_description_service', 'start_parameter_event_publisher')

@@ -28,14 +28,14 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from ..bag import BagError, BagWriter, BagWriteError
-from ..bag.qos import offered, request_policies
-from ..bag.stats import Reception, publisher_key
-from .node_main import run
-from .node_parameters import RECORDER
-from .parameters import NodeParameters
-from .watch import (bound_native_heap, diagnostic_array, message_class, take_publishers,
-                    trim_native_heap)
+from lapping_sim.bag import BagError, BagWriter, BagWriteError
+from lapping_sim.bag.qos import offered, request_policies
+from lapping_sim.bag.stats import Reception, publisher_key
+from lapping_sim.ros.node_main import run
+from lapping_sim.ros.node_parameters import RECORDER
+from lapping_sim.ros.parameters import NodeParameters
+from lapping_sim.ros.watch import (bound_native_heap, diagnostic_array, message_class,
+                                   take_publishers, trim_native_heap)
 
 DEPTH = 1000            # subscription history: a burst the callbacks fall behind on is kept
 DISCOVERY_PERIOD = 0.5  # s between looks at the publishers of every topic

@@ -9,7 +9,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection
 from std_msgs.msg import Header
 
-from .watch import HARDWARE_ID
+from lapping_sim.ros.watch import HARDWARE_ID
 
 
 def to_time(seconds):

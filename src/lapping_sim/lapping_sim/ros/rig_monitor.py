@@ -20,8 +20,8 @@ from lapping_msgs.msg import RegimeClassification
 from rclpy.executors import SingleThreadedExecutor
 from std_srvs.srv import Trigger
 
-from . import qos
-from ..analysis.contact import CONTACT_NAMES
+from lapping_sim.analysis.contact import CONTACT_NAMES
+from lapping_sim.ros import qos
 
 CHUNK_TOPICS = ('/lapping/force', '/lapping/deflection')   # numbered by the simulator's sequence
 CONSUMER_NODES = ('recorder', 'analyser')

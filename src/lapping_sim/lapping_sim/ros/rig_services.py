@@ -15,9 +15,9 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.task import Future
 from std_srvs.srv import Trigger
 
-from .pacing import fails_again
-from .rig_messages import to_time
-from .sim_params import MAX_CHUNK_STEPS, MAX_STEP_CHUNKS
+from lapping_sim.ros.pacing import fails_again
+from lapping_sim.ros.rig_messages import to_time
+from lapping_sim.ros.sim_params import MAX_CHUNK_STEPS, MAX_STEP_CHUNKS
 
 STEP_SLICE = 0.05   # s of work per callback while a step request is worked off
 

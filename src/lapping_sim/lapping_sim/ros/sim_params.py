@@ -18,11 +18,12 @@ from __future__ import annotations
 from dataclasses import fields
 from typing import Any
 
-from ..core.errors import ParameterError
-from ..core.params import DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters, derive, parameter_names
-from ..core.presets import DEFAULT_PRESET, load_preset, preset_names
-from ..core.rig import step_grid
-from .parameters import Spec, help_lines
+from lapping_sim.core.errors import ParameterError
+from lapping_sim.core.params import (DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters, derive,
+                                     parameter_names)
+from lapping_sim.core.presets import DEFAULT_PRESET, load_preset, preset_names
+from lapping_sim.core.rig import step_grid
+from lapping_sim.ros.parameters import Spec, help_lines
 
 # The node's ROS interface (names relative to the node namespace unless absolute).
 TOPICS = (

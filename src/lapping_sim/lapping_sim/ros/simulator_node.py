@@ -16,20 +16,21 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from . import qos as profiles
-from . import sim_params
-from ..core.params import parameter_names
-from ..core.rig import LappingRig
-from .chunk_ahead import ChunkAhead
-from .command_inbox import CommandInbox
-from .dds_profile import transports_in_use, use_simulator_profile
-from .node_main import run
-from .pacing import Amplitude, Pace
-from .parameters import NodeParameters
-from .rig_messages import chunk_messages, diagnostics_message, poincare_message, to_time
-from .sim_params import DATA_TOPICS
-from .start_gate import StartGate
-from .rig_services import RigServices
+from lapping_sim.core.params import parameter_names
+from lapping_sim.core.rig import LappingRig
+from lapping_sim.ros import qos as profiles
+from lapping_sim.ros import sim_params
+from lapping_sim.ros.chunk_ahead import ChunkAhead
+from lapping_sim.ros.command_inbox import CommandInbox
+from lapping_sim.ros.dds_profile import transports_in_use, use_simulator_profile
+from lapping_sim.ros.node_main import run
+from lapping_sim.ros.pacing import Amplitude, Pace
+from lapping_sim.ros.parameters import NodeParameters
+from lapping_sim.ros.rig_messages import (chunk_messages, diagnostics_message, poincare_message,
+                                          to_time)
+from lapping_sim.ros.rig_services import RigServices
+from lapping_sim.ros.sim_params import DATA_TOPICS
+from lapping_sim.ros.start_gate import StartGate
 
 PHYSICAL = set(parameter_names()) - {'ultrasonic_amplitude'}
 

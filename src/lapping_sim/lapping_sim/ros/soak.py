@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 
-from .watch import DATA_TOPICS
+from lapping_sim.ros.watch import DATA_TOPICS
 
 AMPLITUDES = (0.0, 10.0, 16.5)
 NODES = ('simulator', 'analyser', 'recorder', 'scenario_player')
@@ -72,7 +72,7 @@ class Usage:
 def audit(bag: Path, topics: tuple[str, ...]) -> dict[str, dict]:
     """Per data topic: messages, first and last sequence, and how many numbers are missing
     from 1 to the last one (before the first one included: the bag must begin at 1)."""
-    from .replay import read_messages
+    from lapping_sim.ros.replay import read_messages
     seen: dict[str, list[int]] = {t: [] for t in topics}
     for topic, _, message in read_messages(bag, set(topics)):
         seen[topic].append(int(message.sequence))
@@ -95,9 +95,9 @@ def schedule_file(path: Path, minutes: float, step_seconds: float) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..cli.rig import CONSUMERS
-    from .processes import ProcessGroup
-    from .rig_monitor import Monitor
+    from lapping_sim.cli.rig import CONSUMERS
+    from lapping_sim.ros.processes import ProcessGroup
+    from lapping_sim.ros.rig_monitor import Monitor
 
     output = Path(args.output or Path('output') / datetime.now().strftime('soak_%Y%m%d_%H%M%S'))
     output.mkdir(parents=True, exist_ok=True)

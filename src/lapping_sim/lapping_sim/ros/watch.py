@@ -24,10 +24,10 @@ from typing import Any, Callable
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_msgs.msg import Header
 
-from ..analysis.classify import Verdict
-from ..analysis.stream import empty_verdict
-from ..bag.schema import split_type
-from ..bag.stats import OK, WARN, TopicCounter
+from lapping_sim.analysis.classify import Verdict
+from lapping_sim.analysis.stream import empty_verdict
+from lapping_sim.bag.schema import split_type
+from lapping_sim.bag.stats import OK, WARN, TopicCounter
 
 # The type the recorder records on each of the rig's own topics, whoever publishes first.
 EXPECTED_TYPES = {

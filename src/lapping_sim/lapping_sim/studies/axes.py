@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from ..core.errors import ParameterError
-from ..core.params import ParameterInfo, RigParameters, parameter_info
+from lapping_sim.core.errors import ParameterError
+from lapping_sim.core.params import ParameterInfo, RigParameters, parameter_info
 
 
 @dataclass(frozen=True)

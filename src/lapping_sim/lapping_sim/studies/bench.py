@@ -15,13 +15,13 @@ from typing import Any
 
 import numpy as np
 
-from ..core.params import RigParameters
-from ..core.rig import LappingRig
-from . import table
-from .axes import Axis
-from .engine import Log, local_cluster
-from .map import Study, compute_row
-from .point import continue_row, evaluate
+from lapping_sim.core.params import RigParameters
+from lapping_sim.core.rig import LappingRig
+from lapping_sim.studies import table
+from lapping_sim.studies.axes import Axis
+from lapping_sim.studies.engine import Log, local_cluster
+from lapping_sim.studies.map import Study, compute_row
+from lapping_sim.studies.point import continue_row, evaluate
 
 # Many short rows (32 tasks of 11 points), so that the last row on one worker while the
 # other waits is a small part of the time two workers take.

@@ -22,7 +22,7 @@ import time
 import uuid
 from typing import Any, Callable, Sequence
 
-from .errors import StudyError
+from lapping_sim.studies.errors import StudyError
 
 Log = Callable[[str], None]
 ProgressHook = Callable[[str, int], None]   # (task name, points of it done so far)

@@ -18,13 +18,14 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..analysis.classify import REGIME_CHAOTIC, REGIME_PERIODIC_IMPACTS, REGIME_QUASI_PERIODIC
-from ..core.errors import ParameterError
-from ..core.params import RigParameters
-from . import table
-from .axes import Axis, check_grid
-from .engine import Log, Progress, report_progress, run_tasks
-from .point import continue_row
+from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_PERIODIC_IMPACTS,
+                                           REGIME_QUASI_PERIODIC)
+from lapping_sim.core.errors import ParameterError
+from lapping_sim.core.params import RigParameters
+from lapping_sim.studies import table
+from lapping_sim.studies.axes import Axis, check_grid
+from lapping_sim.studies.engine import Log, Progress, report_progress, run_tasks
+from lapping_sim.studies.point import continue_row
 
 DIRECTIONS = {'up': ('up',), 'down': ('down',), 'both': ('up', 'down')}
 STROBE_DIR = 'strobes'

@@ -25,14 +25,14 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..analysis.classify import (REGIME_CHAOTIC, REGIME_NAMES, REGIME_NO_SEPARATION,
-                                 REGIME_PERIODIC_IMPACTS)
-from ..analysis.contact import CONTACT_NAMES, CONTACT_NONE, contact_from_counts
-from ..analysis.period import detect_period_detail
-from ..analysis.settings import AnalysisSettings
-from ..analysis.stream import Analyser, chunks_from_rig
-from ..core.params import DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters
-from ..core.rig import LappingRig
+from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_NAMES, REGIME_NO_SEPARATION,
+                                           REGIME_PERIODIC_IMPACTS)
+from lapping_sim.analysis.contact import CONTACT_NAMES, CONTACT_NONE, contact_from_counts
+from lapping_sim.analysis.period import detect_period_detail
+from lapping_sim.analysis.settings import AnalysisSettings
+from lapping_sim.analysis.stream import Analyser, chunks_from_rig
+from lapping_sim.core.params import DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters
+from lapping_sim.core.rig import LappingRig
 
 QUICK_STROBES = 128      # strobes per quick window: 8 repeats of the longest period sought (16)
 QUICK_WINDOWS = 4        # quick windows tried before the full analysis (0.78 s on paper-regimes)

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.params import RigParameters, parameter_info
-from .axes import Axis
-from .map import Study, numeric, strobes_of
+from lapping_sim.core.params import RigParameters, parameter_info
+from lapping_sim.studies.axes import Axis
+from lapping_sim.studies.map import Study, numeric, strobes_of
 
 AMPLITUDE = 'ultrasonic_amplitude'
 

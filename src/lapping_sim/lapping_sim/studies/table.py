@@ -19,8 +19,8 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from .errors import StudyError
-from .point import POINT_COLUMNS
+from lapping_sim.studies.errors import StudyError
+from lapping_sim.studies.point import POINT_COLUMNS
 
 COLUMNS = ('x_index', 'y_index', 'x', 'y', 'direction') + POINT_COLUMNS
 DIRECTION_ORDER = {'up': 0, 'down': 1}
