@@ -9,12 +9,12 @@ from types import SimpleNamespace
 
 import pytest
 
+from lapping_sim.analysis.rig_stream import RigStream, SequencePairer
 from lapping_sim.analysis.settings import AnalysisSettings
 from lapping_sim.analysis.stream import Analyser
-from lapping_sim.control.offline import chunk_messages
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
-from lapping_sim.ros.messages import RigStream, SequencePairer
+from lapping_sim.ros.rig_messages import chunk_messages, poincare_message
 from lapping_sim.ros.watch import ClassifierWorker, InputWatch, classification_row, stale_verdict
 
 
@@ -32,13 +32,12 @@ def messages():
     for sequence in range(1, 241):
         rig.amplitude = 0.0 if sequence <= 120 else 10.0
         c = rig.advance(rig.steps_for(0.01), decimation)
-        force, deflection = chunk_messages(rig, c, sequence, decimation * rig.grid.step_seconds)
+        force, deflection = chunk_messages(c, sequence, decimation * rig.grid.step_seconds,
+                                           'mesh', rig.time)
         out += [('force', force), ('deflection', deflection)]
         if len(c.strobe_time):
             strobes += 1
-            out.append(('poincare', SimpleNamespace(
-                sequence=strobes, strobe_period=rig.derived.strobe_period,
-                first_strobe_time=float(c.strobe_time[0]), x=c.strobe_x, x_dot=c.strobe_x_dot)))
+            out.append(('poincare', poincare_message(c, strobes, rig, 'mesh')))
     return out
 
 

@@ -2,10 +2,10 @@
 
 from rosbags.rosbag2 import StoragePlugin, Writer
 
+from lapping_sim.bag.replay import typestore
 from lapping_sim.core.params import DEFAULT_PUBLISH_SAMPLE_RATE
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
-from lapping_sim.ros.replay import typestore
 
 CHUNK_SECONDS = 0.01
 

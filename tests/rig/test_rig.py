@@ -10,8 +10,8 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
+from lapping_sim.bag.replay import REGIME_TOPIC, read_messages
 from lapping_sim.cli.analyse import analyse
-from lapping_sim.ros.replay import REGIME_TOPIC, read_messages
 from ros_run import domain_for
 
 REPO = Path(__file__).resolve().parents[2]

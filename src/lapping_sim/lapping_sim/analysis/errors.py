@@ -6,6 +6,8 @@ from typing import Any
 
 import numpy as np
 
+from lapping_sim.errors import NamedValueError
+
 
 def describe(value: Any) -> str:
     """A short description of a value for an error message (arrays by shape, not content)."""
@@ -18,17 +20,14 @@ def describe(value: Any) -> str:
     return repr(value)
 
 
-class AnalysisError(ValueError):
+class AnalysisError(NamedValueError, ValueError):
     """An input to an analysis function is unusable.
 
     The message names the input, describes the offending value and says why.
     """
 
-    def __init__(self, name: str, value: Any, reason: str) -> None:
-        self.name = name
-        self.value = value
-        self.reason = reason
-        super().__init__(f'{name} = {describe(value)}: {reason}')
+    def format_message(self) -> str:
+        return f'{self.name} = {describe(self.value)}: {self.reason}'
 
 
 class InsufficientDataError(AnalysisError):

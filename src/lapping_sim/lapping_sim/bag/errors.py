@@ -1,8 +1,10 @@
 """Errors of the bag layer. Each carries a message written for the person at the terminal:
 the command-line tools print it as is, without a traceback."""
 
+from lapping_sim.errors import LappingError
 
-class BagError(Exception):
+
+class BagError(LappingError):
     """Base class: something about a bag the user can act on."""
 
 
@@ -34,5 +36,9 @@ class BagFormatError(BagError):
     """A path is not a bag (no metadata.yaml / no MCAP file) or its content cannot be read."""
 
 
-class CdrError(ValueError):
+class BagContentError(BagError):
+    """A bag can be read but holds none of what was asked for (topics, messages)."""
+
+
+class CdrError(BagError, ValueError):
     """Serialized bytes too short or of an unknown CDR encapsulation."""

@@ -17,11 +17,12 @@ from pathlib import Path
 import numpy as np
 
 from lapping_sim.analysis.classify import Verdict
+from lapping_sim.analysis.rig_stream import RigStream
 from lapping_sim.analysis.settings import REFRESH_PERIOD, AnalysisSettings
 from lapping_sim.analysis.stream import Analyser
+from lapping_sim.bag.errors import BagContentError, BagError
+from lapping_sim.bag.replay import RIG_TOPICS, read_messages
 from lapping_sim.core.presets import DEFAULT_PRESET, load_preset, preset_names
-from lapping_sim.ros.messages import RigStream
-from lapping_sim.ros.replay import RIG_TOPICS, BagError, read_messages
 
 # Samples kept per segment for the plots (the analysis itself keeps its own window).
 PLOT_SAMPLES = 200_000
@@ -75,7 +76,7 @@ def analyse(bag: str, preset: str, refresh_period: float) -> tuple[list[Segment]
             if segments:
                 segments[-1].verdicts.append(verdict)
     if not segments:
-        raise BagError(f'bag {bag!r} holds no lapping force samples')
+        raise BagContentError(f'bag {bag!r} holds no lapping force samples')
     return segments, verdicts
 
 
@@ -143,7 +144,7 @@ def main(argv: list[str] | None = None) -> int:
         Path(args.json).write_text(json.dumps(json_safe(document), indent=1))
         print(f'json: {args.json}')
     if args.plots:
-        from lapping_sim.plots import plot_analysis
+        from lapping_sim.cli.plots import plot_analysis
         for path in plot_analysis(segments, verdicts, args.plots):
             print(f'plot: {path}')
     return 0

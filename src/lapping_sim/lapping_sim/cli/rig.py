@@ -16,12 +16,13 @@ from datetime import datetime
 from pathlib import Path
 
 from lapping_sim.analysis.settings import REFRESH_PERIOD
+from lapping_sim.bag.errors import BagError
 from lapping_sim.cli import analyse as offline
+from lapping_sim.cli.processes import LaunchError, ProcessGroup
+from lapping_sim.control.scenario import (DEFAULT_SCENARIO, ScenarioError, load_schedule,
+                                          schedule_of)
 from lapping_sim.core.presets import DEFAULT_PRESET, preset_names
-from lapping_sim.ros.processes import LaunchError, ProcessGroup
-from lapping_sim.ros.replay import BagError
 from lapping_sim.ros.rig_monitor import FinishError, Monitor
-from lapping_sim.ros.scenario import DEFAULT_SCENARIO, ScenarioError, load_schedule, schedule_of
 
 # Data topics each need this many subscriptions (analyser, recorder) before the simulator
 # integrates: its own start gate (simulator parameter wait_for_subscribers), as under ros2 launch.
@@ -87,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     (output / 'analysis.json').write_text(json.dumps(offline.json_safe(
         {'bag': str(bag), 'segments': table, 'live_regimes': [v.regime_name for v in monitor.verdicts]}),
         indent=1))
-    from lapping_sim.plots import plot_analysis
+    from lapping_sim.cli.plots import plot_analysis
     plots = plot_analysis(segments, verdicts, output / 'plots')
     print(f'\nbag: {bag}\nanalysis: {output / "analysis.json"}\nplots: {output / "plots"} '
           f'({len(plots)} PNG)\nwall time {time.monotonic() - started:.1f} s')

@@ -46,7 +46,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         np.savez_compressed(args.out, **run.arrays)
         _log(f'wrote {args.out}')
     if args.plot:
-        from lapping_sim.plots import plot_runs
+        from lapping_sim.cli.plots import plot_runs
         _log(f'wrote {plot_runs([run], args.plot, title=args.preset)}')
     print(run.summary())
     return 0 if run.status == 0 else 3
@@ -61,7 +61,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
                              ProgressPrinter(f'T_a={amplitude:g}', _log)))
         print(runs[-1].summary(), flush=True)
     if args.plot_dir:
-        from lapping_sim.plots import plot_runs
+        from lapping_sim.cli.plots import plot_runs
         path = plot_runs(runs, Path(args.plot_dir) / 'scenario.png',
                          title=f'{args.preset}: the route to chaos as T_a rises')
         print(f'plots: {path}')
@@ -82,7 +82,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from lapping_sim.plots import plot_sweep
+    from lapping_sim.cli.plots import plot_sweep
     from lapping_sim.studies.map import run_study
     from lapping_sim.studies.sweep import parse_range, sweep_points, sweep_study
     try:
@@ -127,7 +127,7 @@ def _map_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_map(args: argparse.Namespace) -> int:
-    from lapping_sim.plots import plot_map
+    from lapping_sim.cli.plots import plot_map
     from lapping_sim.studies.axes import parse_axis
     from lapping_sim.studies.map import (DIRECTIONS, Study, operating_line, run_study,
                                          write_operating_line)

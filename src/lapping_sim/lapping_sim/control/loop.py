@@ -2,7 +2,7 @@
 
 RefreshSchedule knows, from the stamps of the published chunks alone, at which
 chunk the analyser owes a verdict: it applies the rule of
-lapping_sim.ros.messages.RigStream (a verdict at boundary T once a chunk starting at
+lapping_sim.analysis.rig_stream.RigStream (a verdict at boundary T once a chunk starting at
 or after T arrives; boundaries every refresh_period of simulated time). In
 lockstep the controller steps so that such a chunk is always the last of its
 batch, waits for that verdict, and only then changes T_a. Every amplitude change

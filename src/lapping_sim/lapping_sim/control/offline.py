@@ -1,19 +1,19 @@
 """The controller's lockstep loop against the core, without middleware.
 
-The same chunks the simulator node publishes (as duck-typed messages), the same
-RigStream + Analyser the analyser node runs, the same RefreshSchedule and search
-as the controller node: T_a changes right after the chunk that makes a verdict
-due. So this predicts, bit for bit, the probe history of a lockstep controller
+The same chunks the simulator node publishes (analysis.published: its message fields,
+stamped in whole nanoseconds), the same RigStream + Analyser the analyser node runs, the
+same RefreshSchedule and search as the controller node: T_a changes right after the chunk
+that makes a verdict due. So this predicts, bit for bit, the probe history of a lockstep controller
 run on a fresh simulator with the same rig parameters.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from types import SimpleNamespace
-from typing import Any
 
 from lapping_sim.analysis.classify import Verdict
+from lapping_sim.analysis.published import published_chunk, published_stamp, published_strobes
+from lapping_sim.analysis.rig_stream import RigStream
 from lapping_sim.analysis.settings import AnalysisSettings
 from lapping_sim.analysis.stream import Analyser
 from lapping_sim.control.loop import DONE, PROBE, ControlLoop, Settled
@@ -21,7 +21,6 @@ from lapping_sim.control.search import AmplitudeSearch, SearchSettings
 from lapping_sim.core.params import RigParameters
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
-from lapping_sim.ros.messages import RigStream
 
 
 @dataclass
@@ -35,22 +34,6 @@ class OfflineRun:
     @property
     def search(self) -> AmplitudeSearch:
         return self.loop.search
-
-
-def _time(seconds: float) -> SimpleNamespace:
-    """As rig_messages.to_time: whole nanoseconds."""
-    sec, nanosec = divmod(round(seconds * 1e9), 10**9)
-    return SimpleNamespace(sec=sec, nanosec=nanosec)
-
-
-def chunk_messages(rig: LappingRig, c: Any, sequence: int, sample_period: float) -> tuple:
-    header = SimpleNamespace(stamp=_time(c.first_time if len(c.x) else rig.time))
-    stats = dict(header=header, sequence=sequence, sample_period=sample_period,
-                 ultrasonic_amplitude=c.amplitude, peak_force=c.peak_force, rms_force=c.rms_force,
-                 min_deflection=c.min_deflection, max_deflection=c.max_deflection,
-                 drive_side_impacts=c.drive_side_impacts, back_side_impacts=c.back_side_impacts)
-    return (SimpleNamespace(force=c.force, **stats),
-            SimpleNamespace(deflection=c.deflection, deflection_rate=c.deflection_rate, **stats))
 
 
 def run_offline(settings: SearchSettings = SearchSettings(), params: RigParameters | None = None,
@@ -78,18 +61,16 @@ def run_offline(settings: SearchSettings = SearchSettings(), params: RigParamete
             carry -= steps
             c = rig.advance(steps, decimation)
             run.chunks += 1
-            force, deflection = chunk_messages(rig, c, run.chunks, decimation * rig.grid.step_seconds)
-            verdicts = [stream.force(force), stream.deflection(deflection)]
+            chunk = published_chunk(c, run.chunks, decimation * rig.grid.step_seconds, rig.time)
+            verdicts = [stream.add_samples(chunk.samples())]
             if len(c.strobe_time):
                 strobe_sequence += 1
-                verdicts.append(stream.poincare(SimpleNamespace(
-                    sequence=strobe_sequence, strobe_period=rig.derived.strobe_period,
-                    first_strobe_time=float(c.strobe_time[0]), x=c.strobe_x, x_dot=c.strobe_x_dot)))
+                verdicts.append(stream.add_strobes(published_strobes(
+                    c, strobe_sequence, rig.derived.strobe_period)))
             for verdict in filter(None, verdicts):
                 run.verdicts.append(verdict)
-                stamp = _time(verdict.end_time)   # as the message carries it
-                loop.verdict(verdict, stamp.sec + stamp.nanosec * 1e-9)
-            loop.chunk(force, force.header.stamp.sec + force.header.stamp.nanosec * 1e-9)
+                loop.verdict(verdict, published_stamp(verdict.end_time))
+            loop.chunk(chunk, chunk.stamp)
         action = loop.stepped(run.chunks)
         if action is None:
             raise AssertionError(f'no verdict where one is due, at t = {rig.time:.9f} s')

@@ -23,10 +23,11 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_msgs.msg import Header
 
+from lapping_sim.analysis.published import verdict_values
+from lapping_sim.analysis.rig_stream import RigStream
 from lapping_sim.analysis.stream import Analyser
 from lapping_sim.bag.stats import publisher_key
 from lapping_sim.ros import qos as profiles
-from lapping_sim.ros.messages import RigStream, verdict_values
 from lapping_sim.ros.node_main import run
 from lapping_sim.ros.node_parameters import analyser_specs, analysis_settings, check_analysis
 from lapping_sim.ros.parameters import NodeParameters, help_lines

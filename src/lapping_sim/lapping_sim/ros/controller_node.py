@@ -20,11 +20,11 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from std_msgs.msg import Float64
 
+from lapping_sim.analysis.published import stamp_seconds
 from lapping_sim.control.loop import DONE, PROBE, STEP, ControlLoop
 from lapping_sim.control.parameters import SEARCH_PARAMETERS
 from lapping_sim.control.search import AmplitudeSearch, SearchSettings
 from lapping_sim.ros import qos as profiles
-from lapping_sim.ros.messages import stamp_seconds
 from lapping_sim.ros.node_main import run
 from lapping_sim.ros.node_parameters import CONTROLLER, check_search
 from lapping_sim.ros.parameters import NodeParameters, help_lines

@@ -15,8 +15,8 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from lapping_sim.analysis.errors import AnalysisError
+from lapping_sim.control.scenario import ScenarioError
 from lapping_sim.core.errors import ParameterError, PresetError
-from lapping_sim.ros.scenario import ScenarioError
 
 # A node that cannot start from its parameters says why in one line and exits 2.
 CONFIGURATION_ERRORS = (ParameterError, PresetError, ScenarioError, AnalysisError,

@@ -13,11 +13,11 @@ from lapping_sim.analysis.errors import AnalysisError
 from lapping_sim.analysis.settings import REFRESH_PERIOD, AnalysisSettings
 from lapping_sim.bag.writer import COMPRESSIONS
 from lapping_sim.control.parameters import NODE_PARAMETERS, SEARCH_PARAMETERS
+from lapping_sim.control.scenario import DEFAULT_SCENARIO
 from lapping_sim.control.search import SearchSettings
 from lapping_sim.core.errors import ParameterError
 from lapping_sim.core.presets import DEFAULT_PRESET, load_preset, preset_names
 from lapping_sim.ros.parameters import Spec
-from lapping_sim.ros.scenario import DEFAULT_SCENARIO
 from lapping_sim.ros.watch import DATA_TOPICS, EXPECTED_TYPES
 
 _D = AnalysisSettings()

@@ -6,8 +6,6 @@ Plain Python (no rclpy): the node passes its logger and the steady clock's readi
 import math
 import time
 
-from lapping_sim.core.rig import LappingRig
-
 MAX_CATCH_UP = 10  # chunk periods one chunk may integrate after the timer missed some
 
 
@@ -97,13 +95,3 @@ class Pace:
         return (wall, sim / wall if wall > 0 else math.nan,
                 self.sim / self.wall if self.wall > 0 else math.nan)
 
-
-def fails_again(params, amplitude, seconds, max_steps):
-    """'' if a fresh rig at amplitude runs for seconds (at most max_steps steps) with a finite
-    state, else why not: what reset after a failure checks before it succeeds."""
-    trial = LappingRig(params)
-    trial.amplitude = amplitude
-    n = min(trial.steps_for(seconds) + 1, max_steps)
-    status = trial.advance(n, decimation=n).status
-    return (f'reset refused: with these parameters the rig fails again by t = {trial.time:.9g} s '
-            f'(status {status}); change a parameter first') if status else ''

@@ -1,7 +1,6 @@
 """The rig's ROS messages built from core chunks and node state."""
 
 import array
-import math
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -9,14 +8,13 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection
 from std_msgs.msg import Header
 
+from lapping_sim.analysis.published import published_chunk, stamp_parts
 from lapping_sim.ros.watch import HARDWARE_ID
 
 
 def to_time(seconds):
     """builtin_interfaces/Time of simulated seconds (NaN, for an empty window: time 0)."""
-    if not math.isfinite(seconds):
-        return Time()
-    sec, nanosec = divmod(round(seconds * 1e9), 10**9)
+    sec, nanosec = stamp_parts(seconds)
     return Time(sec=sec, nanosec=nanosec)
 
 
@@ -31,15 +29,12 @@ def doubles(values):
 def chunk_messages(c, sequence, sample_period, frame_id, end_time):
     """LappingForce and MeshDeflection of one core chunk, stamped at its first sample
     (at end_time, s, if it has none)."""
-    header = Header(stamp=to_time(c.first_time if len(c.x) else end_time), frame_id=frame_id)
-    stats = dict(header=header, sequence=sequence, sample_period=sample_period,
-                 ultrasonic_amplitude=c.amplitude, peak_force=c.peak_force,
-                 rms_force=c.rms_force, min_deflection=c.min_deflection,
-                 max_deflection=c.max_deflection, drive_side_impacts=c.drive_side_impacts,
-                 back_side_impacts=c.back_side_impacts)
-    return (LappingForce(force=doubles(c.force), **stats),
-            MeshDeflection(deflection=doubles(c.deflection),
-                           deflection_rate=doubles(c.deflection_rate), **stats))
+    p = published_chunk(c, sequence, sample_period, end_time)
+    stats = dict(header=Header(stamp=Time(sec=p.sec, nanosec=p.nanosec), frame_id=frame_id),
+                 **p.statistics())
+    return (LappingForce(force=doubles(p.force), **stats),
+            MeshDeflection(deflection=doubles(p.deflection),
+                           deflection_rate=doubles(p.deflection_rate), **stats))
 
 
 def poincare_message(c, sequence, rig, frame_id):

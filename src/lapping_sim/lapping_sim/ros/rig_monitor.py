@@ -21,6 +21,7 @@ from rclpy.executors import SingleThreadedExecutor
 from std_srvs.srv import Trigger
 
 from lapping_sim.analysis.contact import CONTACT_NAMES
+from lapping_sim.errors import LappingError
 from lapping_sim.ros import qos
 
 CHUNK_TOPICS = ('/lapping/force', '/lapping/deflection')   # numbered by the simulator's sequence
@@ -28,7 +29,7 @@ CONSUMER_NODES = ('recorder', 'analyser')
 CATCH_UP_TIMEOUT = 120.0   # wall s the recorder and the analyser get to take the last chunks
 
 
-class FinishError(RuntimeError):
+class FinishError(LappingError, RuntimeError):
     """The simulator could not be paused, or a consumer did not catch up in time."""
 
 

@@ -15,7 +15,7 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.task import Future
 from std_srvs.srv import Trigger
 
-from lapping_sim.ros.pacing import fails_again
+from lapping_sim.core.trial import trial_failure
 from lapping_sim.ros.rig_messages import to_time
 from lapping_sim.ros.sim_params import MAX_CHUNK_STEPS, MAX_STEP_CHUNKS
 
@@ -43,9 +43,13 @@ class RigServices:
     def on_reset(self, request, response):
         """t = 0, static equilibrium, start-up T_a; after a failure only if the rig can run."""
         node = self.node
-        response.message = node.failure and fails_again(
-            node.rig.params, node.initial_amplitude, node.failed_at, MAX_CHUNK_STEPS)
-        if not response.message:
+        again = trial_failure(node.rig.params, node.initial_amplitude, node.failed_at,
+                              MAX_CHUNK_STEPS) if node.failure else None
+        if again is not None:
+            response.message = (f'reset refused: with these parameters the rig fails again by '
+                                f't = {again.time:.9g} s (status {again.status}); change a '
+                                'parameter first')
+        else:
             node.rig.reset()
             node.failure, node.carry = '', 0.0
             node.amplitude.set(node.initial_amplitude)
@@ -53,7 +57,7 @@ class RigServices:
             node.p.publish_value('ultrasonic_amplitude', node.amplitude.value)
             node.publish_clock()
             response.message = f'reset: t = 0, T_a = {node.amplitude.value:g} N m'
-        response.success = response.message.startswith('reset:')
+        response.success = again is None
         return response
 
     def refusal(self, chunks):

@@ -16,11 +16,11 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64
 
+from lapping_sim.control.scenario import load_schedule
 from lapping_sim.ros import qos as profiles
 from lapping_sim.ros.node_main import run
 from lapping_sim.ros.node_parameters import SCENARIO_PLAYER
 from lapping_sim.ros.parameters import NodeParameters, help_lines
-from lapping_sim.ros.scenario import load_schedule
 
 HELP = '\n\nParameters (name, default, description):\n' + '\n'.join(help_lines(SCENARIO_PLAYER))
 

@@ -3,7 +3,7 @@
     python -m lapping_sim.ros.soak --minutes 10
 
 T_a cycles through 0, 10 and 16.5 N m, each held --step-seconds (20) of simulated time.
-The processes start as lapping-rig starts them (lapping_sim.ros.processes, the simulator
+The processes start as lapping-rig starts them (lapping_sim.cli.processes, the simulator
 held in lockstep until the recorder and analyser listen). Every --sample-period wall
 seconds the RSS and CPU of each node are read from /proc, and the real-time factor from
 the simulator's /diagnostics. At the end the bag's data topics are read back with rosbags
@@ -72,7 +72,7 @@ class Usage:
 def audit(bag: Path, topics: tuple[str, ...]) -> dict[str, dict]:
     """Per data topic: messages, first and last sequence, and how many numbers are missing
     from 1 to the last one (before the first one included: the bag must begin at 1)."""
-    from lapping_sim.ros.replay import read_messages
+    from lapping_sim.bag.replay import read_messages
     seen: dict[str, list[int]] = {t: [] for t in topics}
     for topic, _, message in read_messages(bag, set(topics)):
         seen[topic].append(int(message.sequence))
@@ -95,8 +95,8 @@ def schedule_file(path: Path, minutes: float, step_seconds: float) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
+    from lapping_sim.cli.processes import ProcessGroup
     from lapping_sim.cli.rig import CONSUMERS
-    from lapping_sim.ros.processes import ProcessGroup
     from lapping_sim.ros.rig_monitor import Monitor
 
     output = Path(args.output or Path('output') / datetime.now().strftime('soak_%Y%m%d_%H%M%S'))

@@ -8,11 +8,13 @@ from pathlib import Path
 
 import yaml
 
+from lapping_sim.errors import LappingError
+
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / 'scenarios'
 DEFAULT_SCENARIO = SCENARIO_DIR / 'paper-scenario.yaml'
 
 
-class ScenarioError(ValueError):
+class ScenarioError(LappingError, ValueError):
     """A schedule file or step is unusable; the message names the file and the step."""
 
 

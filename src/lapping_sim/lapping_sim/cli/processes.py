@@ -8,8 +8,10 @@ import subprocess
 import time
 from pathlib import Path
 
+from lapping_sim.errors import LappingError
 
-class LaunchError(RuntimeError):
+
+class LaunchError(LappingError, RuntimeError):
     """An executable cannot be found or a process cannot be started."""
 
 

@@ -2,6 +2,7 @@
 
 The project's message types are registered from their .msg files, found in
 the built workspace (AMENT_PREFIX_PATH) or, failing that, in the source tree.
+Every failure is a BagError (bag.errors) whose message says which bag and why.
 """
 
 from __future__ import annotations
@@ -13,14 +14,13 @@ from typing import Any, Iterator
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
+from lapping_sim.bag.errors import (BagContentError, BagError, BagFormatError, BagPathError,
+                                    DefinitionNotFoundError)
+
 PACKAGE = 'lapping_msgs'
 RIG_TOPICS = {'/lapping/force': 'force', '/lapping/deflection': 'deflection',
               '/lapping/poincare': 'poincare'}
 REGIME_TOPIC = '/lapping/regime'
-
-
-class BagError(RuntimeError):
-    """A bag cannot be analysed; the message says which bag and why."""
 
 
 def message_dir() -> Path:
@@ -31,7 +31,7 @@ def message_dir() -> Path:
     source = Path(__file__).resolve().parents[3] / PACKAGE / 'msg'
     if source.is_dir():
         return source
-    raise BagError(f'cannot find the {PACKAGE} .msg files (build the workspace or source env.sh)')
+    raise DefinitionNotFoundError(f'cannot find the {PACKAGE} .msg files (build the workspace or source env.sh)')
 
 
 def typestore() -> Any:
@@ -47,19 +47,19 @@ def read_messages(bag: str | Path, topics: set[str]) -> Iterator[tuple[str, int,
     """(topic, log time in ns, decoded message) of the given topics, in log-time order."""
     path = Path(bag)
     if not path.exists():
-        raise BagError(f'no bag at {str(path)!r}')
+        raise BagPathError(f'no bag at {str(path)!r}')
     store = typestore()
     try:
         with Reader(path) as reader:
             connections = [c for c in reader.connections if c.topic in topics]
             if not connections:
                 present = sorted({c.topic for c in reader.connections}) or ['none']
-                raise BagError(f'bag {str(path)!r} has none of the topics {sorted(topics)}; '
+                raise BagContentError(f'bag {str(path)!r} has none of the topics {sorted(topics)}; '
                                f'it has: {", ".join(present)}')
             for connection, timestamp, raw in reader.messages(connections=connections):
                 yield connection.topic, timestamp, store.deserialize_cdr(raw, connection.msgtype)
     except BagError:
         raise
     except Exception as error:   # rosbags raises many kinds for damaged or foreign files
-        raise BagError(f'cannot read bag {str(path)!r}: {type(error).__name__}: {error} '
+        raise BagFormatError(f'cannot read bag {str(path)!r}: {type(error).__name__}: {error} '
                        f'(a bag whose recorder died can be repaired with lapping-bag recover)') from None

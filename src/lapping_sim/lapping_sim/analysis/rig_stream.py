@@ -1,8 +1,6 @@
-"""Rig messages to analysis chunks and back, for live (rclpy) and recorded (rosbags) messages.
-
-Both libraries give messages with the same field names, so these functions
-take either: the analyser node and the offline bag analysis share them, and
-only the source of the messages differs. Nothing here imports rclpy.
+"""Rig messages in, verdicts out: the one stream the analyser node and the offline bag
+analysis share (live rclpy messages or recorded rosbags ones: the same field names), so only
+the source of the messages differs. Nothing here imports rclpy.
 """
 
 from __future__ import annotations
@@ -10,49 +8,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numpy as np
-
-from lapping_sim.analysis.classify import Verdict
+from lapping_sim.analysis.published import sample_chunk, strobe_chunk
 from lapping_sim.analysis.stream import SampleChunk, StrobeChunk
-
-# Fields of lapping_msgs/RegimeClassification filled from a Verdict.
-VERDICT_FIELDS = ('regime', 'regime_name', 'period', 'contact_type',
-                  'drive_side_impacts_per_mesh_cycle', 'back_side_impacts_per_mesh_cycle',
-                  'lyapunov_exponent', 'lyapunov_fit_quality', 'zero_one_k', 'confidence',
-                  'window_length', 'ultrasonic_amplitude', 'peak_force', 'rms_force',
-                  'crest_factor', 'spectral_entropy', 'evidence')
-
-
-def stamp_seconds(header: Any) -> float:
-    return header.stamp.sec + header.stamp.nanosec * 1e-9
-
-
-def sample_chunk(force: Any, deflection: Any) -> SampleChunk:
-    """One SampleChunk from a LappingForce and the MeshDeflection of the same sequence."""
-    return SampleChunk(
-        sequence=int(force.sequence), stamp=stamp_seconds(force.header),
-        sample_period=float(force.sample_period), amplitude=float(force.ultrasonic_amplitude),
-        force=np.asarray(force.force, dtype=np.float64),
-        deflection=np.asarray(deflection.deflection, dtype=np.float64),
-        peak_force=float(force.peak_force), rms_force=float(force.rms_force),
-        min_deflection=float(force.min_deflection), max_deflection=float(force.max_deflection),
-        drive_side_impacts=int(force.drive_side_impacts),
-        back_side_impacts=int(force.back_side_impacts))
-
-
-def strobe_chunk(poincare: Any) -> StrobeChunk:
-    return StrobeChunk(sequence=int(poincare.sequence),
-                       first_strobe_time=float(poincare.first_strobe_time),
-                       strobe_period=float(poincare.strobe_period),
-                       x=np.asarray(poincare.x, dtype=np.float64),
-                       x_dot=np.asarray(poincare.x_dot, dtype=np.float64))
-
-
-def verdict_values(verdict: Verdict) -> dict[str, Any]:
-    """Keyword arguments for a RegimeClassification message (without its header)."""
-    values = {name: getattr(verdict, name) for name in VERDICT_FIELDS}
-    values['window_length'] = float(values['window_length'])
-    return values
 
 
 class SequencePairer:
@@ -132,28 +89,36 @@ class RigStream:
         self.late = self.overflow = 0
 
     def force(self, message: Any) -> Any:
-        return self._samples(self.pairer.add_force(message))
+        return self._paired(self.pairer.add_force(message))
 
     def deflection(self, message: Any) -> Any:
-        return self._samples(self.pairer.add_deflection(message))
+        return self._paired(self.pairer.add_deflection(message))
 
     def poincare(self, message: Any) -> Any:
-        chunk = strobe_chunk(message)
-        if math.isfinite(chunk.first_strobe_time):
-            if chunk.first_strobe_time < self._taken:
-                self.late += 1
-            self._hold((chunk.first_strobe_time, 1, chunk))
-            self._strobe_time = max(self._strobe_time, chunk.first_strobe_time)
-        return self._verdict_if_due()
+        return self.add_strobes(strobe_chunk(message))
 
-    def _samples(self, chunk: SampleChunk | None) -> Any:
-        if chunk is None or not math.isfinite(chunk.stamp):
+    def _paired(self, chunk: SampleChunk | None) -> Any:
+        return None if chunk is None else self.add_samples(chunk)
+
+    def add_samples(self, chunk: SampleChunk) -> Any:
+        """A sample chunk already paired (what force and deflection make of two messages);
+        the verdict it makes due, if any."""
+        if not math.isfinite(chunk.stamp):
             return None
         if chunk.stamp < self._sample_time:   # the rig was reset: flush and start over
             self._feed(math.inf)
             self._boundary, self._strobe_time, self._taken = None, -math.inf, -math.inf
         self._sample_time = chunk.stamp
         self._hold((chunk.stamp, 0, chunk))
+        return self._verdict_if_due()
+
+    def add_strobes(self, chunk: StrobeChunk) -> Any:
+        """A strobe chunk (what poincare makes of a message); the verdict it makes due, if any."""
+        if math.isfinite(chunk.first_strobe_time):
+            if chunk.first_strobe_time < self._taken:
+                self.late += 1
+            self._hold((chunk.first_strobe_time, 1, chunk))
+            self._strobe_time = max(self._strobe_time, chunk.first_strobe_time)
         return self._verdict_if_due()
 
     def _hold(self, item: tuple[float, int, SampleChunk | StrobeChunk]) -> None:
