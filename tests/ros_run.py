@@ -1,6 +1,13 @@
-"""Find ROS package executables the way `ros2 run PACKAGE EXECUTABLE` does."""
+"""What the ROS tests share: executables found the way `ros2 run PACKAGE EXECUTABLE` finds
+them, started as node processes on a test suite's own ROS domain, and a probe node there."""
 
 import os
+import subprocess
+
+from lapping_sim.ros.probe import ProbeNode
+
+
+DISCOVERY_TIMEOUT = 60.0   # s: node start-up (imports, kernel from cache) and discovery
 
 
 def find_package_prefix(package):
@@ -32,3 +39,22 @@ def domain_for(suite):
     """A domain id for this test process in the suite's range."""
     low, high = DOMAIN_RANGES[suite]
     return low + os.getpid() % (high - low + 1)
+
+
+def node_env(domain_id, **extra):
+    """The environment of a node process on domain_id, its output unbuffered."""
+    return dict(os.environ, ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1', **extra)
+
+
+def start_node(executable, log, *ros_args, domain_id):
+    """A lapping_sim executable as `ros2 run` starts it, with --ros-args ros_args, on
+    domain_id; its stdout and stderr go to the open file log."""
+    args = [find_executable('lapping_sim', executable), '--ros-args', *ros_args]
+    return subprocess.Popen(args, env=node_env(domain_id), stdout=log, stderr=subprocess.STDOUT)
+
+
+class Probe(ProbeNode):
+    """A test-side node (ProbeNode) whose spin_until waits DISCOVERY_TIMEOUT unless told."""
+
+    def spin_until(self, predicate, timeout=None):
+        return super().spin_until(predicate, DISCOVERY_TIMEOUT if timeout is None else timeout)

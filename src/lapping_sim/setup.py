@@ -27,14 +27,14 @@ setup(
     entry_points={
         'console_scripts': [
             'lapping-sim = lapping_sim.cli.sim:main',
-            'simulator = lapping_sim.ros.simulator_node:main',
-            'analyser = lapping_sim.ros.analyser_node:main',
+            'simulator = lapping_sim.ros.nodes.simulator.node:main',
+            'analyser = lapping_sim.ros.nodes.analyser.node:main',
             'lapping-analyse = lapping_sim.cli.analyse:main',
-            'recorder = lapping_sim.ros.recorder_node:main',
+            'recorder = lapping_sim.ros.nodes.recorder.node:main',
             'lapping-bag = lapping_sim.cli.bag:main',
-            'scenario_player = lapping_sim.ros.scenario_player_node:main',
+            'scenario_player = lapping_sim.ros.nodes.scenario_player:main',
             'lapping-rig = lapping_sim.cli.rig:main',
-            'controller = lapping_sim.ros.controller_node:main',
+            'controller = lapping_sim.ros.nodes.controller:main',
         ],
     },
 )

@@ -8,39 +8,32 @@
   and a restarted simulator is a restart, not a gap, after which all is OK again.
 """
 
-import os
 import signal
 import subprocess
 import time
 
 import pytest
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from lapping_msgs.msg import RegimeClassification
 from lapping_msgs.srv import Step
-from rclpy.executors import SingleThreadedExecutor
 
-from lapping_sim.ros import qos
-from ros_run import domain_for, find_executable
+from lapping_sim.ros.topics import REGIME_QOS
+from ros_run import Probe, domain_for, start_node
 
 DOMAIN_ID = domain_for('analyser_faults')
 STALE_TIMEOUT = 1.5   # s, given to analyser and recorder
 OK, WARN = 0, 1   # diagnostic_msgs/DiagnosticStatus levels
 
 
-class Rig:
+class Rig(Probe):
     """Node processes of one test and a probe node that watches regime and diagnostics."""
 
     def __init__(self, tmp_path):
+        super().__init__('faults_test', DOMAIN_ID)
         self.tmp_path, self.procs = tmp_path, {}
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=DOMAIN_ID)
-        self.node = rclpy.create_node('faults_test', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
         self.verdicts, self.status, self.changes = [], {}, []
         self.node.create_subscription(RegimeClassification, 'lapping/regime', self.verdicts.append,
-                                      qos.REGIME)
+                                      REGIME_QOS)
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics, 10)
 
     def on_diagnostics(self, message):
@@ -51,19 +44,10 @@ class Rig:
             self.changes.append((time.monotonic(), s.name, level))
 
     def start(self, name, executable, *params):
-        args = [find_executable('lapping_sim', executable), '--ros-args']
-        for p in params:
-            args += ['-p', p]
-        log = open(self.tmp_path / f'{name}.log', 'w')
-        self.procs[name] = subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT, env=dict(
-            os.environ, ROS_DOMAIN_ID=str(DOMAIN_ID), PYTHONUNBUFFERED='1'))
-        log.close()
-
-    def spin_until(self, predicate, timeout=60.0):
-        end = time.monotonic() + timeout
-        while not predicate() and time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.05)
-        return predicate()
+        with open(self.tmp_path / f'{name}.log', 'w') as log:
+            self.procs[name] = start_node(executable, log,
+                                          *(arg for p in params for arg in ('-p', p)),
+                                          domain_id=DOMAIN_ID)
 
     def level(self, name):
         return self.status.get(name, (None,))[0]
@@ -81,8 +65,7 @@ class Rig:
                 except subprocess.TimeoutExpired:
                     proc.kill()
                     proc.wait(5)
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.context)
+        super().close()
 
 
 @pytest.fixture

@@ -14,8 +14,9 @@ from lapping_sim.analysis.settings import AnalysisSettings
 from lapping_sim.analysis.stream import Analyser
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
-from lapping_sim.ros.rig_messages import chunk_messages, poincare_message
-from lapping_sim.ros.watch import ClassifierWorker, InputWatch, classification_row, stale_verdict
+from lapping_sim.ros.messages import chunk_messages, poincare_message
+from lapping_sim.ros.nodes.analyser.classifier_worker import ClassifierWorker, classification_row
+from lapping_sim.ros.nodes.analyser.input_watch import InputWatch, stale_verdict
 
 
 def same(a, b):

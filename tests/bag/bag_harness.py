@@ -24,17 +24,13 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from ros_run import find_executable, domain_for
+from ros_run import domain_for, find_executable, node_env
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
 MSG_DIR = os.path.join(REPO, 'src', 'lapping_msgs', 'msg')
 DOMAIN_ID = int(os.environ.get('LAPPING_BAG_TEST_DOMAIN_ID', 0)) or domain_for('bag')
 DATA_TOPICS = ['/lapping/force', '/lapping/deflection', '/lapping/poincare']
-
-
-def ros_env(**extra):
-    return dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN_ID), PYTHONUNBUFFERED='1', **extra)
 
 
 class Proc:
@@ -44,7 +40,7 @@ class Proc:
         self.stdout_path = os.path.join(log_dir, f'{name}.out')
         self.stderr_path = os.path.join(log_dir, f'{name}.err')
         self._out, self._err = open(self.stdout_path, 'w'), open(self.stderr_path, 'w')
-        self.proc = subprocess.Popen(args, env=env or ros_env(), stdout=self._out,
+        self.proc = subprocess.Popen(args, env=env or node_env(DOMAIN_ID), stdout=self._out,
                                      stderr=self._err, preexec_fn=preexec_fn)
 
     @property

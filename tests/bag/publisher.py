@@ -24,7 +24,8 @@ from rclpy.qos import ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, String
 
-from lapping_sim.ros.qos import CLOCK, COMMAND, DATA, REGIME as LATCHED
+from lapping_sim.ros.topics import (CLOCK_QOS as CLOCK, COMMAND_QOS as COMMAND, DATA_QOS as DATA,
+                                    REGIME_QOS as LATCHED)
 
 TOPICS = {   # short name: (topic, type, qos, waits for a subscriber)
     'force': ('/lapping/force', LappingForce, DATA, True),

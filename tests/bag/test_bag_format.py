@@ -11,8 +11,8 @@ from rclpy.serialization import serialize_message
 from lapping_sim.bag import schema
 from lapping_sim.bag.cdr import align, header_sequence, header_sequence_offset
 from lapping_sim.bag.errors import CdrError, DefinitionNotFoundError
-from lapping_sim.bag.qos import (INFINITE_NS, offered, parse_profiles, profile_dict,
-                                 profiles_yaml, request_policies)
+from lapping_sim.bag.qos import (INFINITE_NS, offered, parse_profiles, profile_dict, profiles_yaml,
+                                 request_policies)
 from lapping_sim.bag.stats import TopicCounter
 
 from bag_harness import MSG_DIR, typestore
@@ -134,18 +134,6 @@ def test_sequence_errors():
         header_sequence(b'\x00\x03\x00\x00' + b'\x00' * 20)
     with pytest.raises(CdrError, match='too short'):   # frame_id length runs past the end
         header_sequence(b'\x00\x01\x00\x00' + struct.pack('<iiI', 0, 0, 1000) + b'\x00' * 8)
-
-
-def test_bench_message_is_a_real_lapping_force():
-    from lapping_sim.bag.bench import lapping_force_cdr
-    data = lapping_force_cdr(7, [1.0, 2.5, -3.0], frame_id='abc', stamp_ns=3 * 10**9 + 5,
-                             stats=(1.0, 2.0, 3.0, 4.0), impacts=(5, 6))
-    m = typestore().deserialize_cdr(data, 'lapping_msgs/msg/LappingForce')
-    assert (m.sequence, m.header.frame_id, m.header.stamp.sec, m.header.stamp.nanosec) == (
-        7, 'abc', 3, 5)
-    assert list(m.force) == [1.0, 2.5, -3.0] and m.max_deflection == 4.0
-    assert (m.drive_side_impacts, m.back_side_impacts) == (5, 6)
-    assert header_sequence(data) == 7
 
 
 # -- QoS ---------------------------------------------------------------------------------------

@@ -4,7 +4,7 @@ publishers of another type are counted, and the rig's types win whoever publishe
 from types import SimpleNamespace
 
 from lapping_sim.bag.stats import OK, WARN, Reception, TopicCounter, publisher_key
-from lapping_sim.ros.watch import choose_publishers
+from lapping_sim.ros.nodes.recorder.publisher_choice import choose_publishers
 
 
 class Bag(SimpleNamespace):

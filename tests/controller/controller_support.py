@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
-from ros_run import domain_for, find_executable
+from ros_run import domain_for, find_executable, node_env, start_node
 
 DOMAIN_ID = int(os.environ.get('LAPPING_CONTROLLER_TEST_DOMAIN_ID', 0)) or domain_for('controller')
 LINE = re.compile(r'^controller: settled amplitude=(\S+) regime=(\S+) probes=(\d+): (.*)$', re.M)
@@ -70,20 +70,18 @@ class LiveRig:
     """Simulator and analyser processes (as `ros2 run` starts them) on DOMAIN_ID."""
 
     def __init__(self, tmp_path, *simulator_args):
-        self.tmp_path, self.env = tmp_path, dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN_ID),
-                                                 PYTHONUNBUFFERED='1')
+        self.tmp_path = tmp_path
         self.procs = [self._start('simulator', *simulator_args), self._start('analyser')]
 
-    def _start(self, exe, *args, stdout=None):
-        log = open(self.tmp_path / f'{exe}.log', 'w')
-        return subprocess.Popen([find_executable('lapping_sim', exe), '--ros-args', *args],
-                                env=self.env, stdout=stdout or log, stderr=log)
+    def _start(self, exe, *args):
+        with open(self.tmp_path / f'{exe}.log', 'w') as log:
+            return start_node(exe, log, *args, domain_id=DOMAIN_ID)
 
     def run_controller(self, *args, timeout=120.0):
         start = time.monotonic()
         proc = subprocess.Popen([find_executable('lapping_sim', 'controller'), '--ros-args', *args],
-                                env=self.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                text=True)
+                                env=node_env(DOMAIN_ID), stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
         try:
             out, err = proc.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:

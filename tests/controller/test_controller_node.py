@@ -4,21 +4,18 @@ middleware-free loop predicts; free-running, it must still settle in the periodi
 
 import os
 import subprocess
-import time
 from threading import Thread
 
 import pytest
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from std_msgs.msg import Float64
 
 from controller_support import DOMAIN_ID, LiveRig, core_ramp
-from ros_run import find_executable
-from lapping_sim.ros import qos
+from ros_run import Probe, find_executable
 from lapping_sim.control.offline import report, run_offline
 from lapping_sim.control.search import SearchSettings
+from lapping_sim.ros.topics import COMMAND_QOS
 
 # coarse_step an integer on purpose; a start of 6.2 keeps the bisection off 11.5 N m, where
 # the rig is periodic from one state and chaotic from another (the confirm step fails there)
@@ -26,23 +23,14 @@ SEARCH = dict(start_amplitude=6.2, coarse_step=1, tolerance=0.1)
 ARGS = [arg for name, value in SEARCH.items() for arg in ('-p', f'{name}:={value}')]
 
 
-class Watcher:
+class Watcher(Probe):
     """A test-side node: the commands on lapping/ultrasonic_amplitude, the simulator's T_a."""
 
     def __init__(self):
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=DOMAIN_ID)
-        self.node = rclpy.create_node('controller_test', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        super().__init__('controller_test', DOMAIN_ID)
         self.commands = []
         self.node.create_subscription(Float64, 'lapping/ultrasonic_amplitude',
-                                      lambda m: self.commands.append(m.data), qos.COMMAND)
-
-    def spin(self, seconds):
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.05)
+                                      lambda m: self.commands.append(m.data), COMMAND_QOS)
 
     def amplitude_parameter(self):
         client = AsyncParameterClient(self.node, '/simulator')
@@ -52,11 +40,6 @@ class Watcher:
                 return parameter_value_to_python(future.result().values[0])
             self.executor.spin_once(timeout_sec=0.05)
         raise AssertionError('no answer from /simulator/get_parameters')
-
-    def close(self):
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
 
 @pytest.fixture
@@ -74,8 +57,8 @@ def run_in_lockstep(tmp_path, watcher):
         thread = Thread(target=lambda: result.update(run=rig.run_controller(*ARGS)))
         thread.start()
         while thread.is_alive():
-            watcher.spin(0.2)
-        watcher.spin(0.5)
+            watcher.spin_for(0.2)
+        watcher.spin_for(0.5)
         return result['run'], watcher.amplitude_parameter()
     finally:
         rig.stop()

@@ -10,31 +10,26 @@ import signal
 import subprocess
 import time
 
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 
-from lapping_sim.ros import qos
-from ros_run import find_executable, domain_for
+from lapping_sim.ros.topics import COMMAND_QOS, DATA_QOS
+from ros_run import DISCOVERY_TIMEOUT, Probe, domain_for, start_node
 
 DOMAIN_ID = int(os.environ.get('LAPPING_TEST_DOMAIN_ID', 0)) or domain_for('node')
-DISCOVERY_TIMEOUT = 60.0   # s: node start-up (imports, kernel from cache) and discovery
 
 
 class NodeProcess:
     """A lapping_sim executable in a subprocess, its output in a log file."""
 
     def __init__(self, executable, log_path, *ros_args, namespace=None, node_name=None):
-        args = [find_executable('lapping_sim', executable), '--ros-args', *ros_args]
         if namespace:
-            args += ['-r', f'__ns:={namespace}']
+            ros_args += ('-r', f'__ns:={namespace}')
         self.namespace = namespace or ''
         self.node_name = f'{self.namespace}/{node_name or executable}'
         self.log_path = log_path
         self._log = open(log_path, 'w')
-        env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN_ID), PYTHONUNBUFFERED='1')
-        self.proc = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT)
+        self.proc = start_node(executable, self._log, *ros_args, domain_id=DOMAIN_ID)
 
     def alive(self):
         return self.proc.poll() is None
@@ -60,44 +55,22 @@ class Simulator(NodeProcess):
         super().__init__('simulator', log_path, *ros_args, namespace=namespace)
 
 
-class Ros:
-    """A test-side rclpy node in its own context, with waiting helpers."""
+class Ros(Probe):
+    """A test-side node on DOMAIN_ID with the simulator tests' helpers."""
 
     def __init__(self, name):
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=DOMAIN_ID)
-        self.node = rclpy.create_node(name, context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        super().__init__(name, DOMAIN_ID)
         self._param_clients = {}
         self._subscriptions = {}
 
-    def close(self):
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-
-    def spin_for(self, seconds):
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=min(0.05, max(0.0, end - time.monotonic())))
-
-    def spin_until(self, predicate, timeout=DISCOVERY_TIMEOUT):
-        end = time.monotonic() + timeout
-        while not predicate():
-            if time.monotonic() > end:
-                return False
-            self.executor.spin_once(timeout_sec=0.05)
-        return True
-
-    def collect(self, msg_type, topic, profile=qos.DATA):
+    def collect(self, msg_type, topic, profile=DATA_QOS):
         """Subscribe; return the list that receives (wall time, message) pairs."""
         received = []
         self._subscriptions[id(received)] = self.node.create_subscription(
             msg_type, topic, lambda m: received.append((time.monotonic(), m)), profile)
         return received
 
-    def publisher(self, msg_type, topic, profile=qos.COMMAND):
+    def publisher(self, msg_type, topic, profile=COMMAND_QOS):
         pub = self.node.create_publisher(msg_type, topic, profile)
         assert self.spin_until(lambda: pub.get_subscription_count() > 0), f'nobody on {topic}'
         return pub

@@ -6,7 +6,7 @@ import numpy as np
 
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
-from lapping_sim.ros.chunk_ahead import ChunkAhead
+from lapping_sim.ros.nodes.simulator.chunk_ahead import ChunkAhead
 
 N = 2000   # steps per chunk
 

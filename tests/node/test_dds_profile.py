@@ -12,9 +12,9 @@ import numpy as np
 from lapping_msgs.msg import LappingForce, MeshDeflection
 from rclpy.serialization import serialize_message
 
-from lapping_sim.ros.dds_profile import (PROFILE, SEGMENT_BYTES, USER_SETTINGS,
-                                         transports_in_use, use_simulator_profile)
-from lapping_sim.ros.sim_params import DEFAULT_SAMPLE_RATE
+from lapping_sim.ros.dds_profile import (PROFILE, SEGMENT_BYTES, USER_SETTINGS, transports_in_use,
+                                         use_simulator_profile)
+from lapping_sim.ros.node_parameters import DEFAULT_SAMPLE_RATE
 from node_harness import Simulator
 
 NS = {'dds': 'http://www.eprosima.com'}

@@ -11,8 +11,8 @@ from std_msgs.msg import Float64
 
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
-from lapping_sim.ros import qos
-from lapping_sim.ros.sim_params import DEFAULT_SAMPLE_RATE
+from lapping_sim.ros.node_parameters import DEFAULT_SAMPLE_RATE
+from lapping_sim.ros.topics import DIAGNOSTICS_QOS
 from node_harness import diagnostics_values
 
 # a long tick, so that a command sent as a chunk arrives lands well before the next tick
@@ -25,7 +25,7 @@ def test_commands_apply_at_the_next_chunk_and_the_data_are_the_cores(ros, start_
     force = ros.collect(LappingForce, '/ahead/lapping/force')
     deflection = ros.collect(MeshDeflection, '/ahead/lapping/deflection')
     ros.collect(PoincareSection, '/ahead/lapping/poincare')   # the start gate waits for it too
-    diagnostics = ros.collect(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
+    diagnostics = ros.collect(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
     sim = start_simulator('-p', f'chunk_period:={CHUNK_PERIOD}', '-p', f'real_time_factor:={RTF}',
                           '-p', 'wait_for_subscribers:=1', '-p', 'diagnostics_period:=0.5',
                           namespace='/ahead')

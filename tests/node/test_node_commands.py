@@ -10,7 +10,7 @@ from lapping_msgs.msg import LappingForce
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
-from lapping_sim.ros import qos
+from lapping_sim.ros.topics import DIAGNOSTICS_QOS
 from node_harness import diagnostics_values
 
 MAX_AMPLITUDE = 30.0
@@ -19,7 +19,7 @@ MAX_AMPLITUDE = 30.0
 @pytest.fixture(scope='module')
 def rig(ros, start_simulator):
     forces = ros.collect(LappingForce, 'lapping/force')
-    diagnostics = ros.collect(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
+    diagnostics = ros.collect(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
     sim = start_simulator('-p', 'real_time_factor:=1.0', '-p', f'max_amplitude:={MAX_AMPLITUDE}')
     command = ros.publisher(Float64, 'lapping/ultrasonic_amplitude')
     assert ros.spin_until(lambda: forces and diagnostics), sim.output()

@@ -8,10 +8,10 @@ from lapping_msgs.srv import Step
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
-from lapping_sim.ros import qos
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
-from lapping_sim.ros.sim_params import DEFAULT_SAMPLE_RATE
+from lapping_sim.ros.node_parameters import DEFAULT_SAMPLE_RATE
+from lapping_sim.ros.topics import CLOCK_QOS, DIAGNOSTICS_QOS
 from node_harness import Simulator, diagnostics_values
 
 CHUNK_PERIOD, RTF = 0.01, 1.0
@@ -29,7 +29,7 @@ def stamp(msg):
 def rig(ros, start_simulator):
     """A free-running node on the paper-table preset, with one rig parameter overridden."""
     forces = ros.collect(LappingForce, 'lapping/force')
-    clock = ros.collect(Clock, '/clock', qos.CLOCK)
+    clock = ros.collect(Clock, '/clock', CLOCK_QOS)
     # real_time_factor given as an integer on the command line: taken as the float 1.0
     sim = start_simulator('-p', 'preset:=paper-table', '-p', 'teeth_1:=30',
                           '-p', f'chunk_period:={CHUNK_PERIOD}', '-p', 'real_time_factor:=1')
@@ -151,7 +151,7 @@ def test_a_valid_physical_change_rebuilds_the_rig_at_the_current_state(rig, ros)
 
 def test_a_factor_it_cannot_sustain_is_reported_not_hidden(rig, ros):
     sim, forces, _ = rig
-    diagnostics = ros.collect(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
+    diagnostics = ros.collect(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
     assert ros.set_parameters(sim.node_name, real_time_factor=150.0)[0].successful
     try:
         def warned():

@@ -9,12 +9,12 @@ from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection
 from lapping_msgs.srv import Step
 from rosgraph_msgs.msg import Clock
 
-from lapping_sim.ros import qos
+from lapping_sim.ros.topics import CLOCK_QOS, DIAGNOSTICS_QOS
 from node_harness import diagnostics_values
 
 
 def test_a_huge_step_is_refused_and_a_long_one_starves_nothing(ros, start_simulator):
-    clock = ros.collect(Clock, '/clock', qos.CLOCK)
+    clock = ros.collect(Clock, '/clock', CLOCK_QOS)
     # 0.5 s of simulated time per chunk: 10,000 chunks take minutes, whichever integrator
     sim = start_simulator('-p', 'lockstep:=true', '-p', 'real_time_factor:=50.0',
                           namespace='/stepping')
@@ -41,7 +41,7 @@ def test_a_huge_step_is_refused_and_a_long_one_starves_nothing(ros, start_simula
 
 
 def test_the_gate_holds_the_rig_until_its_consumers_get_sequence_1(ros, start_simulator):
-    diagnostics = ros.collect(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
+    diagnostics = ros.collect(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
     sim = start_simulator('-p', 'wait_for_subscribers:=1', '-p', 'wait_timeout:=0.0',
                           namespace='/gated')
 

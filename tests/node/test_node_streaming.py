@@ -9,10 +9,10 @@ from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection
 from rosgraph_msgs.msg import Clock
 
 from node_harness import diagnostics_values
-from lapping_sim.ros import qos
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
-from lapping_sim.ros.sim_params import DEFAULT_SAMPLE_RATE
+from lapping_sim.ros.node_parameters import DEFAULT_SAMPLE_RATE
+from lapping_sim.ros.topics import CLOCK_QOS, DIAGNOSTICS_QOS
 from ros_run import find_executable
 
 RTF = 2.0
@@ -28,8 +28,8 @@ def stream(ros, start_simulator):
     topics = dict(force=ros.collect(LappingForce, 'lapping/force'),
                   deflection=ros.collect(MeshDeflection, 'lapping/deflection'),
                   poincare=ros.collect(PoincareSection, 'lapping/poincare'),
-                  clock=ros.collect(Clock, '/clock', qos.CLOCK),
-                  diagnostics=ros.collect(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS))
+                  clock=ros.collect(Clock, '/clock', CLOCK_QOS),
+                  diagnostics=ros.collect(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS))
     sim = start_simulator('-p', f'real_time_factor:={RTF}')
     assert ros.spin_until(lambda: all(len(v) >= 3 for v in topics.values())), sim.output()
     ros.spin_for(5.0)   # several seconds of wall time for the pace measurement

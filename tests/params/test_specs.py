@@ -56,14 +56,15 @@ def test_the_markdown_row_shows_open_and_named_bounds():
 
 
 def test_a_chunk_of_too_many_steps_is_refused_naming_the_parameter_changed():
-    from lapping_sim.ros.sim_params import MAX_CHUNK_STEPS, NODE, check, rig_specs
-    values = {s.name: s.default for s in NODE + rig_specs('paper-regimes')}
-    check(values, set())
+    from lapping_sim.ros.node_parameters import (MAX_CHUNK_STEPS, SIMULATOR, check_simulator,
+                                                 rig_specs)
+    values = {s.name: s.default for s in SIMULATOR + rig_specs('paper-regimes')}
+    check_simulator(values, set())
     values.update(real_time_factor=1000.0, chunk_period=1.0)   # 1000 s of simulated time
     with pytest.raises(ParameterError) as error:
-        check(values, {'chunk_period'})
+        check_simulator(values, {'chunk_period'})
     assert error.value.name == 'chunk_period' and f'{MAX_CHUNK_STEPS:,}' in str(error.value)
     values.update(chunk_period=0.01, integrator='rk4', publish_sample_rate=5e6)
     with pytest.raises(ParameterError) as error:   # RK4's step is 0.33 us: 3.0e6 Hz at most
-        check(values, {'publish_sample_rate'})
+        check_simulator(values, {'publish_sample_rate'})
     assert error.value.name == 'publish_sample_rate' and 'integration rate' in str(error.value)

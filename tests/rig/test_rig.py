@@ -10,12 +10,13 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
-from lapping_sim.bag.replay import REGIME_TOPIC, read_messages
+from lapping_sim.bag.replay import read_messages
 from lapping_sim.cli.analyse import analyse
 from ros_run import domain_for
 
 REPO = Path(__file__).resolve().parents[2]
 DATA_TOPICS = ('/lapping/force', '/lapping/deflection', '/lapping/poincare')
+REGIME_TOPIC = '/lapping/regime'
 
 
 @pytest.fixture(scope='module')

@@ -56,7 +56,7 @@ def test_the_operating_line_stops_at_the_first_point_beyond_the_onset():
 def test_a_task_imports_nothing_of_ros():
     """What a Dask worker imports to run a row: core, analysis, studies; never rclpy."""
     code = ('import sys; from lapping_sim.studies.map import compute_row; '
-            'import lapping_sim.studies.bench, lapping_sim.studies.sweep; '
+            'import lapping_sim.studies.sweep; '
             'bad = sorted(m for m in sys.modules if m.split(".")[0] in ("rclpy", "rosidl_runtime_py") '
             'or m.startswith(("lapping_sim.ros", "lapping_sim.control"))); print(bad); '
             'sys.exit(1 if bad else 0)')

@@ -10,7 +10,7 @@ Nothing here imports rclpy.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -48,8 +48,9 @@ def stamp_seconds(header: Any) -> float:
 
 @dataclass(frozen=True)
 class PublishedChunk:
-    """One core chunk as LappingForce and MeshDeflection carry it: the fields both messages
-    share (named as in the messages), the stamp's parts and the sample arrays."""
+    """One core chunk as LappingForce and MeshDeflection carry it: the stamp's parts and the
+    fields both messages share (named as in the messages); the sample arrays are the core
+    chunk's, made on each access as it makes them (a consumer holds one at a time)."""
 
     sec: int
     nanosec: int
@@ -62,9 +63,22 @@ class PublishedChunk:
     max_deflection: float           # m
     drive_side_impacts: int
     back_side_impacts: int
-    force: NDArray[np.float64]            # N
-    deflection: NDArray[np.float64]       # m
-    deflection_rate: NDArray[np.float64]  # m/s
+    chunk: Any = field(repr=False)   # the core Chunk
+
+    @property
+    def force(self) -> NDArray[np.float64]:
+        """N."""
+        return self.chunk.force
+
+    @property
+    def deflection(self) -> NDArray[np.float64]:
+        """m."""
+        return self.chunk.deflection
+
+    @property
+    def deflection_rate(self) -> NDArray[np.float64]:
+        """m/s."""
+        return self.chunk.deflection_rate
 
     @property
     def stamp(self) -> float:
@@ -93,8 +107,7 @@ def published_chunk(chunk: Any, sequence: int, sample_period: float,
     sec, nanosec = stamp_parts(c.first_time if len(c.x) else end_time)
     return PublishedChunk(sec, nanosec, sequence, sample_period, c.amplitude, c.peak_force,
                           c.rms_force, c.min_deflection, c.max_deflection,
-                          c.drive_side_impacts, c.back_side_impacts, c.force, c.deflection,
-                          c.deflection_rate)
+                          c.drive_side_impacts, c.back_side_impacts, c)
 
 
 def published_strobes(chunk: Any, sequence: int, strobe_period: float) -> StrobeChunk:

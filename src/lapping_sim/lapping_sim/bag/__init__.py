@@ -1,8 +1,9 @@
 """rosbag2-compatible MCAP bags without ROS: writer, schemas, metadata.yaml, recovery, and
 the replay of recorded rig data (rosbags).
 
-Layer: ROS-free, above core; imports core and lapping_sim.errors, never analysis, rclpy or
-any ROS message package. The recorder node feeds it the serialized bytes it receives.
+Layer: ROS-free, above core; imports core, lapping_sim.errors and lapping_sim.interface,
+never analysis, rclpy or any ROS message package. The recorder node feeds it the serialized
+bytes it receives.
 """
 
 from lapping_sim.bag.errors import (BagConfigError, BagContentError, BagError, BagExistsError,

@@ -16,11 +16,11 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from lapping_sim.bag.errors import (BagContentError, BagError, BagFormatError, BagPathError,
                                     DefinitionNotFoundError)
+from lapping_sim.interface import RIG_DATA_TOPICS
 
 PACKAGE = 'lapping_msgs'
-RIG_TOPICS = {'/lapping/force': 'force', '/lapping/deflection': 'deflection',
-              '/lapping/poincare': 'poincare'}
-REGIME_TOPIC = '/lapping/regime'
+# The rig's data topics as a bag holds them, and RigStream's method for each.
+RIG_TOPICS = dict(zip(RIG_DATA_TOPICS, ('force', 'deflection', 'poincare')))
 
 
 def message_dir() -> Path:

@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
         processes.start('recorder', 'recorder', '-p', f'output:={bag}')
 
         def watch() -> None:   # any node exiting with an error ends the run
-            monitor.spin()
+            monitor.spin_for(0.1)
             if processes.failed():
                 raise LaunchError(f'{", ".join(processes.failed())} exited with an error '
                                   f'(logs in {processes.log_dir})')

@@ -111,28 +111,11 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
-def _map_bench(args: argparse.Namespace) -> int:
-    from lapping_sim.studies import bench
-    figures = bench.run(rig_from(args).params, args.settle, args.window, _log)
-    print(f'sweep (full analysis) {figures["sweep_points_per_second"]:.3g} points/s per core; '
-          f'map {figures["map_points_per_second_1"]:.3g} points/s on 1 worker '
-          f'({figures["speedup_per_core"]:.2f}x per core, {100 * figures["quick_fraction"]:.0f}% '
-          f'of points decided by the quick evidence), {figures["map_points_per_second_2"]:.3g} '
-          f'on 2; tables identical: {bool(figures["identical"])}')
-    print(' '.join(f'{k}={figures[k]:.4g}' for k in ('sweep_points_per_second', 'speedup_per_core',
-                                                     'quick_fraction', 'identical')))
-    print(' '.join(f'{k}={figures[k]:.4g}' for k in ('map_points_per_second_1',
-                                                     'map_points_per_second_2', 'scaling')))
-    return 0
-
-
 def cmd_map(args: argparse.Namespace) -> int:
     from lapping_sim.cli.plots import plot_map
     from lapping_sim.studies.axes import parse_axis
     from lapping_sim.studies.map import (DIRECTIONS, Study, operating_line, run_study,
                                          write_operating_line)
-    if args.bench:
-        return _map_bench(args)
     params = rig_from(args).params
     study = Study(params, parse_axis(args.x, '--x'), parse_axis(args.y, '--y'),
                   DIRECTIONS[args.direction], args.settle, args.window)
@@ -170,7 +153,8 @@ def _engine_options(parser: argparse.ArgumentParser) -> None:
                              '0: compute in this process, no cluster)')
 
 
-def _parameter_options(parser: argparse.ArgumentParser) -> None:
+def parameter_options(parser: argparse.ArgumentParser) -> None:
+    """--preset, --params-file and --set: the rig's parameters, for rig_from()."""
     parser.add_argument('--preset', default=DEFAULT_PRESET, choices=preset_names(),
                         help=f'shipped parameter set (default {DEFAULT_PRESET})')
     parser.add_argument('--params-file', help='ROS 2 style parameter YAML instead of a preset')
@@ -179,8 +163,17 @@ def _parameter_options(parser: argparse.ArgumentParser) -> None:
                         help=f'override a rig parameter (repeatable); names: {names}')
 
 
+def point_options(parser: argparse.ArgumentParser) -> None:
+    """--settle and --window: how a map judges each point."""
+    parser.add_argument('--settle', type=float, default=0.1,
+                        help='simulated seconds at each point before it is judged (default 0.1)')
+    parser.add_argument('--window', type=float, default=1.7,
+                        help='simulated seconds analysed where the quick evidence does not '
+                             'decide (default 1.7)')
+
+
 def _rig_options(parser: argparse.ArgumentParser) -> None:
-    _parameter_options(parser)
+    parameter_options(parser)
     parser.add_argument('--transient', type=float, default=0.1,
                         help='simulated seconds integrated and discarded first (default 0.1)')
     parser.add_argument('--sample-rate', type=float, default=1e6,
@@ -224,7 +217,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    'continuation along x carrying the state, one row per Dask task. '
                                    'Writes points.csv (appended as rows finish; a rerun computes '
                                    'only what is missing) and map.png with the operating line.')
-    _parameter_options(p)
+    parameter_options(p)
     names = ', '.join(numeric_parameters())
     p.add_argument('--x', metavar='NAME=START:STOP:COUNT', default=DEFAULT_MAP_X,
                    help=f'x axis, along which each row continues (default {DEFAULT_MAP_X}); '
@@ -233,16 +226,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f'y axis, one row per value (default {DEFAULT_MAP_Y})')
     p.add_argument('--direction', choices=('up', 'down', 'both'), default='up',
                    help='continue along x upward, downward or both (default up)')
-    p.add_argument('--settle', type=float, default=0.1,
-                   help='simulated seconds at each point before it is judged (default 0.1)')
-    p.add_argument('--window', type=float, default=1.7,
-                   help='simulated seconds analysed where the quick evidence does not decide '
-                        '(default 1.7)')
+    point_options(p)
     p.add_argument('--out', default='map', help='output directory (default ./map)')
     _engine_options(p)
-    p.add_argument('--bench', action='store_true',
-                   help='measure points per second on 1 and 2 workers against today\'s sweep point '
-                        '(uses the rig options, --settle and --window; ignores the axes)')
     p.set_defaults(func=cmd_map)
     p = sub.add_parser('bench', help='exact against RK4 integrator (and scipy RK45), side by side',
                        description='Measure the exact and RK4 integrators, and the RK4 kernel '

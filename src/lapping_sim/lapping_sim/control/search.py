@@ -57,6 +57,12 @@ SETTING_HELP = {
                      'periodic',
 }
 
+# The SearchSettings fields' ranges as the controller node enforces them:
+# (low, high, low bound exclusive).
+SEARCH_RANGES = {'start_amplitude': (0.0, 1e5, False), 'coarse_step': (0.0, 1e5, True),
+                 'max_amplitude': (0.0, 1e5, False), 'tolerance': (0.0, 1e5, True),
+                 'margin': (0.0, 1e5, False), 'max_unsettled': (1, 1000, False)}
+
 UNSETTLED = frozenset({REGIME_INSUFFICIENT_DATA, REGIME_TRANSIENT})
 BEYOND_ONSET = frozenset({REGIME_CHAOTIC, REGIME_QUASI_PERIODIC})
 BELOW_ONSET = frozenset({REGIME_NO_SEPARATION, REGIME_PERIODIC_IMPACTS})

@@ -1,8 +1,15 @@
-"""The ROS 2 layer: the rclpy nodes and what they share (QoS, parameters, messages, main()).
+"""The rclpy layer: the rig's nodes, and the code they share.
 
-The *_node.py modules and their helpers (node_main, qos, parameters, node_parameters,
-sim_params, parameter_docs, rig_messages, rig_services, command_inbox, start_gate) and the
-benchmarks (node_bench, command_flood) import rclpy or its message packages; messages,
-replay, scenario, pacing and processes are plain Python, so offline tools (lapping-analyse,
-lapping-rig, control.offline) use them without a ROS context.
+Layer: above core, analysis, bag, control and studies (it may import any of them, and
+lapping_sim.errors and lapping_sim.interface); only cli is above it.
+
+- nodes/: one module per node (scenario_player, controller), or a subpackage for a node
+  with internals (simulator, analyser, recorder); each has its `main()`, the console
+  script `ros2 run lapping_sim <node>` starts.
+- topics: every topic and service name, type and QoS profile the nodes use.
+- messages: the rig's ROS messages built from core chunks; diagnostics: /diagnostics rows.
+- parameters: the Spec / NodeParameters machinery; node_parameters: every node's table.
+- node_main: main() of every node; dds_profile (+ fastdds_simulator.xml): the simulator's
+  Fast DDS profile; native_heap: glibc malloc tuning of the long-running nodes.
+- rig_monitor: the node of the scripts that run the whole rig (lapping-rig).
 """

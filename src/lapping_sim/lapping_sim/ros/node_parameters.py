@@ -1,24 +1,141 @@
-"""Parameter tables of the analyser, the recorder, the scenario player and the controller
-(specs of lapping_sim.ros.parameters; the simulator's are in sim_params; the controller's
-entries are data in lapping_sim.control.parameters). Adding a parameter is one entry here; the node reads it
-as node.p[name]. All of these are read at start (read-only): the objects built from them
-(the Analyser, the bag writer, the schedule) are built once.
+"""Every node's parameter table (specs of lapping_sim.ros.parameters), each node's check of
+its whole configuration, and the README's tables generated from them:
+`python -m lapping_sim.ros.node_parameters` prints the tables (tests/params checks that
+README.md holds exactly this text).
+
+Adding a parameter is one entry here; the node reads it as node.p[name].
+
+The simulator has two kinds:
+
+* node parameters (SIMULATOR): timing, publishing, command limits, start-up;
+* rig parameters, one per field of the core's RigParameters, with the core's unit,
+  description and range. Their defaults come from the preset named by the read-only
+  parameter ``preset``; ``-p name:=value`` or ``--params-file FILE`` win over it.
+
+check_simulator() is its whole-configuration check, the same at start and at run time: the
+core builds the rig (a degenerate one is refused: core.params.check_runnable), the
+published sample rate must not exceed the integration rate, and one chunk must stay
+within MAX_CHUNK_STEPS, so that no callback runs long.
+
+The analyser's, recorder's and scenario player's parameters, and the controller's search
+settings, are read at start (read-only): the objects built from them (the Analyser, the bag
+writer, the schedule, the search) are built once.
 """
 
 from __future__ import annotations
 
+from dataclasses import fields
+from pathlib import Path
 from typing import Any
 
 from lapping_sim.analysis.errors import AnalysisError
 from lapping_sim.analysis.settings import REFRESH_PERIOD, AnalysisSettings
 from lapping_sim.bag.writer import COMPRESSIONS
-from lapping_sim.control.parameters import NODE_PARAMETERS, SEARCH_PARAMETERS
 from lapping_sim.control.scenario import DEFAULT_SCENARIO
-from lapping_sim.control.search import SearchSettings
+from lapping_sim.control.search import SEARCH_RANGES, SETTING_HELP, SearchSettings
 from lapping_sim.core.errors import ParameterError
+from lapping_sim.core.params import (DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters, derive,
+                                     parameter_names)
 from lapping_sim.core.presets import DEFAULT_PRESET, load_preset, preset_names
-from lapping_sim.ros.parameters import Spec
-from lapping_sim.ros.watch import DATA_TOPICS, EXPECTED_TYPES
+from lapping_sim.core.rig import step_grid
+from lapping_sim.ros.parameters import Spec, markdown_table
+from lapping_sim.ros.topics import RIG_DATA_TOPICS, RIG_TOPIC_TYPES
+
+# -- simulator -----------------------------------------------------------------------------
+
+DEFAULT_SAMPLE_RATE = DEFAULT_PUBLISH_SAMPLE_RATE
+MAX_CHUNK_STEPS = 5_000_000   # integration steps in one chunk: about 0.1 s of one callback
+MAX_STEP_CHUNKS = 10_000      # chunks one /lapping/step request may ask for (100 s at 10 ms)
+
+PRESET = Spec('preset', DEFAULT_PRESET, 'shipped preset giving the defaults of the rig '
+              'parameters; explicit overrides win', choices=preset_names(), read_only=True)
+SIMULATOR = (
+    PRESET,
+    Spec('chunk_period', 0.01, 'wall-clock period of the integration timer', 's', 1e-3, 1.0,
+         also=f'refused where one chunk would exceed {MAX_CHUNK_STEPS:,} integration steps'),
+    Spec('real_time_factor', 1.0, 'simulated seconds per wall second; one chunk is '
+         'real_time_factor x chunk_period of simulated time', '1', 1e-4, 1000.0,
+         also=f'refused where one chunk would exceed {MAX_CHUNK_STEPS:,} integration steps'),
+    Spec('publish_sample_rate', DEFAULT_SAMPLE_RATE, 'rate of the published samples in '
+         'simulated time, rounded to a whole number of integration steps; statistics use '
+         'every step. The default resolves the 21 kHz ultrasonic motion (about 5 samples per '
+         'cycle); below 2 f_a it aliases. The exact integrator steps at least this often; RK4 keeps '
+         'its own step', 'Hz', 1.0, 1e7,
+         also='with integrator rk4, refused above its integration rate 1/step (3.0e6 Hz on '
+              'paper-regimes)'),
+    Spec('max_amplitude', 30.0, 'commands on lapping/ultrasonic_amplitude above it are clamped '
+         'to it; the upper bound of ultrasonic_amplitude', 'N m', 0.0, 1e5, read_only=True),
+    Spec('command_timeout', 0.0, 'dead-man switch on the steady clock: with no command for '
+         'this long, T_a ramps to 0 (0 = off)', 's', 0.0, 3600.0),
+    Spec('timeout_ramp_time', 1.0, 'wall time of the ramp to 0 after a command timeout '
+         '(0 = at once)', 's', 0.0, 60.0),
+    Spec('integrate_ahead', True, 'integrate the next chunk in a worker thread while this one '
+         'is published; it is used only if nothing it depends on changed meanwhile (T_a, a '
+         'parameter, a reset), else integrated again: the data are the same either way'),
+    Spec('lockstep', False, 'advance only through the step service: identical data every run'),
+    Spec('frame_id', 'mesh', 'header.frame_id of the data topics', read_only=True),
+    Spec('diagnostics_period', 1.0, 'wall-clock period of /diagnostics', 's', 0.1, 60.0,
+         read_only=True),
+    Spec('wait_for_subscribers', 0, 'subscriptions each data topic must have before the rig '
+         'starts: matched on the publisher side, then the first chunk acknowledged by every '
+         'one of them, so that each receives sequence 1 (0 = start at once)', '1', 0, 100,
+         read_only=True),
+    Spec('wait_timeout', 60.0, 'wall time after which a rig waiting for subscribers starts '
+         'anyway and says which topics lack them (0 = wait for ever)', 's', 0.0, 3600.0,
+         read_only=True),
+)
+SIMULATOR_NAMES = tuple(s.name for s in SIMULATOR)
+_RIG_FIELDS = {f.name: f.metadata for f in fields(RigParameters)}
+WITH_THE_OTHERS = (f'with the others also refused where the rig would be degenerate '
+                   f'(core.params.check_runnable) or one chunk would exceed {MAX_CHUNK_STEPS:,} '
+                   'RK4 steps')
+
+
+def rig_specs(preset: str) -> tuple[Spec, ...]:
+    """The rig parameters with the preset's values as defaults and the core's ranges."""
+    base, specs = load_preset(preset), []
+    for name, meta in _RIG_FIELDS.items():
+        high = 'max_amplitude' if name == 'ultrasonic_amplitude' else meta['high']
+        specs.append(Spec(name, getattr(base, name), meta['description'], meta['unit'],
+                          meta['low'], high, low_open=meta['low_open'], choices=meta['choices'],
+                          also='' if meta['choices'] else WITH_THE_OTHERS))
+    return tuple(specs)
+
+
+def simulator_specs(overrides: dict[str, Any]) -> tuple[Spec, ...]:
+    """All parameters, for the preset the start-up overrides name (checked first)."""
+    preset = PRESET.check(overrides['preset'].value if 'preset' in overrides else DEFAULT_PRESET, {})
+    return SIMULATOR + rig_specs(preset)
+
+
+def rig_of(values: dict[str, Any]) -> RigParameters:
+    return RigParameters(**{name: values[name] for name in parameter_names()})
+
+
+def check_simulator(values: dict[str, Any], changed: set[str]) -> None:
+    """The simulator's whole configuration; a refusal names a parameter being changed where
+    it can."""
+    blame = next((n for n in (*parameter_names(), *SIMULATOR_NAMES) if n in changed), None)
+    try:
+        rig = rig_of(values)
+        step = step_grid(rig, derive(rig), values['publish_sample_rate']).step_seconds
+    except ParameterError as error:
+        if blame is None or error.name in changed:
+            raise
+        raise ParameterError(blame, values[blame], f'the rig would not run: {error}') from None
+    if values['publish_sample_rate'] * step > 1.0 + 1e-9:
+        name = blame if blame in parameter_names() else 'publish_sample_rate'
+        raise ParameterError(name, values[name], f'publish_sample_rate '
+                             f'{values["publish_sample_rate"]:g} Hz would be above the '
+                             f'integration rate {1 / step:.6g} Hz')
+    steps = values['real_time_factor'] * values['chunk_period'] / step
+    if steps > MAX_CHUNK_STEPS:
+        name = blame or 'real_time_factor'
+        raise ParameterError(name, values[name], f'one chunk would hold {steps:.3g} integration steps, '
+                             f'above {MAX_CHUNK_STEPS:,}: lower real_time_factor or chunk_period')
+
+
+# -- analyser ------------------------------------------------------------------------------
 
 _D = AnalysisSettings()
 BIG = 2 ** 31 - 1
@@ -103,8 +220,10 @@ def analysis_settings(values: dict[str, Any]) -> AnalysisSettings:
         s.name: values[s.name] for s in ANALYSIS})
 
 
+# -- recorder and scenario player -----------------------------------------------------------
+
 RECORDER = (
-    Spec('topics', list(EXPECTED_TYPES), 'topics to record (on the rig\'s own topics only '
+    Spec('topics', list(RIG_TOPIC_TYPES), 'topics to record (on the rig\'s own topics only '
          'publishers of the rig\'s type are recorded)', read_only=True),
     Spec('output', '', 'bag directory, must not exist (empty: rosbag2_<date>-<time>)',
          read_only=True),
@@ -118,7 +237,7 @@ RECORDER = (
          'much', 's', 0.0, 3600.0, low_open=True, read_only=True),
     Spec('stale_timeout', 2.0, 'steady-clock silence of an expected topic before its '
          '/diagnostics status says WARN (0: never)', 's', 0.0, 3600.0, read_only=True),
-    Spec('expected_topics', list(DATA_TOPICS), 'topics that must not go silent for longer '
+    Spec('expected_topics', list(RIG_DATA_TOPICS), 'topics that must not go silent for longer '
          'than stale_timeout', read_only=True),
 )
 
@@ -133,9 +252,59 @@ SCENARIO_PLAYER = (
     Spec('exit_when_done', True, 'exit (status 0) once the schedule has run out'),
 )
 
-CONTROLLER = tuple(Spec(**entry) for entry in NODE_PARAMETERS + SEARCH_PARAMETERS)
+# -- controller ----------------------------------------------------------------------------
+
+CONTROLLER_NODE = (
+    Spec('lockstep', True, 'drive the simulator through lapping/step (deterministic); false: '
+         'command lapping/ultrasonic_amplitude and wait on the running rig', read_only=True),
+    Spec('exit_when_settled', True, 'exit once settled: status 0 if the motion there is '
+         'periodic with impacts, else 1'),
+    Spec('simulator_node', '/simulator', 'node whose ultrasonic_amplitude parameter is set '
+         '(lockstep)', read_only=True),
+    Spec('refresh_period', 0.5, "the analyser's refresh_period, in simulated time", 's', 0.0,
+         60.0, low_open=True, read_only=True),
+    Spec('max_chunks_per_step', 50, 'largest batch of one lapping/step call', 'chunks', 1,
+         MAX_STEP_CHUNKS),
+    Spec('start_delay', 5.0, 'wall time everything must have been up before the first step: '
+         'the graph shows the analyser before the simulator may have matched it, and Fast DDS '
+         'repairs a lost discovery message only on its next heartbeat (3 s); a chunk the '
+         'analyser misses stalls the loop', 's', 0.0, 600.0),
+    Spec('progress_timeout', 30.0, 'wall time without progress (a step done, a verdict taken) '
+         'after which the controller gives up, status 1 (0: never)', 's', 0.0, 3600.0),
+)
+SEARCH = tuple(
+    Spec(name, getattr(SearchSettings, name), text.replace(' [N m]', ''),
+         'N m' if '[N m]' in text else '', *SEARCH_RANGES[name], read_only=True)
+    for name, text in SETTING_HELP.items())
+CONTROLLER = CONTROLLER_NODE + SEARCH
+
+
+def search_settings(values: dict[str, Any]) -> SearchSettings:
+    return SearchSettings.from_parameters({s.name: values[s.name] for s in SEARCH})
 
 
 def check_search(values: dict[str, Any], changed: set[str]) -> None:
     """The search's own cross-checks (start_amplitude <= max_amplitude)."""
-    SearchSettings.from_parameters({s['name']: values[s['name']] for s in SEARCH_PARAMETERS})
+    search_settings(values)
+
+
+# -- the README's tables -------------------------------------------------------------------
+
+FOOTNOTE = ('\\* also refused where, together with the other parameters, the constraint its '
+            'description states (`ros2 param describe`) is not met.')
+# Defaults that are files of the package (the scenario) show relative to it, not to this checkout.
+PACKAGE_DIR = str(Path(__file__).resolve().parents[1])
+
+
+def node_specs() -> dict[str, tuple[Spec, ...]]:
+    return {'simulator': SIMULATOR + rig_specs(DEFAULT_PRESET), 'analyser': analyser_specs({}),
+            'recorder': RECORDER, 'scenario_player': SCENARIO_PLAYER, 'controller': CONTROLLER}
+
+
+def markdown() -> str:
+    parts = [f'#### `{name}`\n\n{markdown_table(specs)}' for name, specs in node_specs().items()]
+    return ('\n\n'.join(parts) + '\n\n' + FOOTNOTE).replace(PACKAGE_DIR, 'lapping_sim')
+
+
+if __name__ == '__main__':
+    print(markdown())

@@ -14,17 +14,20 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from lapping_msgs.msg import RegimeClassification
-from rclpy.executors import SingleThreadedExecutor
 from std_srvs.srv import Trigger
 
 from lapping_sim.analysis.contact import CONTACT_NAMES
+from lapping_sim.analysis.published import stamp_seconds
 from lapping_sim.errors import LappingError
-from lapping_sim.ros import qos
+from lapping_sim.ros import topics
+from lapping_sim.ros.probe import ProbeNode
+from lapping_sim.ros.topics import absolute
 
-CHUNK_TOPICS = ('/lapping/force', '/lapping/deflection')   # numbered by the simulator's sequence
+# numbered by the simulator's sequence
+CHUNK_TOPICS = (absolute(topics.FORCE_TOPIC), absolute(topics.DEFLECTION_TOPIC))
+PAUSE = absolute(topics.PAUSE_SERVICE)
 CONSUMER_NODES = ('recorder', 'analyser')
 CATCH_UP_TIMEOUT = 120.0   # wall s the recorder and the analyser get to take the last chunks
 
@@ -33,27 +36,25 @@ class FinishError(LappingError, RuntimeError):
     """The simulator could not be paused, or a consumer did not catch up in time."""
 
 
-class Monitor:
+class Monitor(ProbeNode):
+    """The probe node 'lapping_rig' (on ROS_DOMAIN_ID's domain)."""
+
     def __init__(self, print_verdicts: bool = True) -> None:
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node = rclpy.create_node('lapping_rig', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        super().__init__('lapping_rig', period=0.02)
         self.print_verdicts = print_verdicts
         self.verdicts: list[RegimeClassification] = []
         self.diagnostics: dict[str, dict[str, str]] = {}   # status name -> its latest values
-        self.node.create_subscription(RegimeClassification, '/lapping/regime', self.on_verdict,
-                                      qos.REGIME)
-        self.node.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics,
-                                      qos.DIAGNOSTICS)
-        self.pause_client = self.node.create_client(Trigger, '/lapping/pause')
+        self.node.create_subscription(RegimeClassification, absolute(topics.REGIME_TOPIC),
+                                      self.on_verdict, topics.REGIME_QOS)
+        self.node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS_TOPIC,
+                                      self.on_diagnostics, topics.DIAGNOSTICS_QOS)
+        self.pause_client = self.node.create_client(Trigger, PAUSE)
 
     def on_verdict(self, v: RegimeClassification) -> None:
         self.verdicts.append(v)
         if not self.print_verdicts:
             return
-        t = v.header.stamp.sec + 1e-9 * v.header.stamp.nanosec
+        t = stamp_seconds(v.header)
         print(f'  t = {t:6.2f} s  T_a = {v.ultrasonic_amplitude:5.2f} N m  {v.regime_name:<18} '
               f'period {v.period:<2} contact {CONTACT_NAMES.get(v.contact_type, "?"):<12} '
               f'confidence {v.confidence:.2f}', flush=True)
@@ -61,11 +62,6 @@ class Monitor:
     def on_diagnostics(self, message: DiagnosticArray) -> None:
         for status in message.status:
             self.diagnostics[status.name] = {kv.key: kv.value for kv in status.values}
-
-    def spin(self, seconds: float = 0.1) -> None:
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.02)
 
     def behind(self, last: int) -> dict[str, int]:
         """{'<consumer>: <topic>': chunks not yet reported} for chunks 1..last, and the
@@ -85,12 +81,12 @@ class Monitor:
         """Pause the simulator, then wait (at most timeout s, calling poll) until the
         recorder and the analyser have its last chunk; returns what was reached."""
         if not self.pause_client.wait_for_service(timeout_sec=5.0):
-            raise FinishError('the simulator offers no /lapping/pause')
+            raise FinishError(f'the simulator offers no {PAUSE}')
         future = self.pause_client.call_async(Trigger.Request())
         end = time.monotonic() + timeout
         while not future.done():
             if time.monotonic() > end:
-                raise FinishError('the simulator did not answer /lapping/pause')
+                raise FinishError(f'the simulator did not answer {PAUSE}')
             self.executor.spin_once(timeout_sec=0.05)
         paused = future.result().message
         # the first report sent after the pause took effect carries the last sequence
@@ -98,7 +94,7 @@ class Monitor:
         while self.diagnostics.get('simulator: rig', {}).get('paused') != 'True':
             if time.monotonic() > end:
                 raise FinishError('no /diagnostics from the paused simulator')
-            self.spin(0.1)
+            self.spin_for(0.1)
         last = int(self.diagnostics['simulator: rig']['sequence'])
         reported = time.monotonic() + 5.0
         while lag := self.behind(last):
@@ -111,10 +107,6 @@ class Monitor:
                 print(f'  waiting for {", ".join(f"{k} ({n} behind)" for k, n in lag.items())}',
                       flush=True)
             poll()
-            self.spin(0.1)
-        self.spin(0.3)   # the last verdict reaches the recorder
+            self.spin_for(0.1)
+        self.spin_for(0.3)   # the last verdict reaches the recorder
         return f'simulator {paused} (chunk {last}); recorder and analyser have every chunk'
-
-    def close(self) -> None:
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.context)

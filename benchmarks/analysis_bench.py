@@ -1,4 +1,5 @@
-"""Cost of the analysis against the simulated time it covers: `python -m lapping_sim.analysis.bench`.
+"""Cost of the analysis against the simulated time it covers:
+`python benchmarks/analysis_bench.py [--rounds N]`.
 
 One default window (AnalysisSettings().window_strobes strobes of paper-regimes at
 T_a = 16.5 N m, chaotic, so every stage runs: contact, period search, 0-1 test,
@@ -6,11 +7,13 @@ Rosenstein, Welch) is simulated once, then fed chunk by chunk into an Analyser
 (ingest cost) and classified repeatedly (classify cost). realtime_capacity is
 simulated seconds analysed per wall second on one core when every window is
 classified once: the analyser keeps up with a rig running at R x real time if
-realtime_capacity >= R.
+realtime_capacity >= R. The last line is machine-readable key=value pairs, the 1-minute
+load average before and after the run among them.
 """
 
 from __future__ import annotations
 
+import argparse
 import math
 import statistics
 import time
@@ -19,9 +22,13 @@ from typing import Any
 from lapping_sim.analysis.settings import DEFAULT_SETTINGS, REFRESH_PERIOD, AnalysisSettings
 from lapping_sim.analysis.stream import Analyser, chunks_from_rig
 from lapping_sim.core.params import DEFAULT_PUBLISH_SAMPLE_RATE
+from lapping_sim.core.presets import load_preset
+from lapping_sim.core.rig import LappingRig
+
+from common import load_fields, machine_load
 
 SAMPLE_RATE = DEFAULT_PUBLISH_SAMPLE_RATE   # Hz, what the simulator node publishes by default
-CHUNK_SECONDS = 0.01        # s simulated per chunk (node: chunk_period 0.01 s x real_time_factor 1)
+CHUNK_SECONDS = 0.01   # s simulated per chunk (node: chunk_period 0.01 s x real_time_factor 1)
 AMPLITUDE = 16.5            # N m, chaotic on paper-regimes: the most expensive verdict
 TRANSIENT_SECONDS = 0.2     # s simulated before the window
 
@@ -30,9 +37,6 @@ def run_benchmark(sample_rate: float = SAMPLE_RATE, amplitude: float = AMPLITUDE
                   rounds: int = 7, settings: AnalysisSettings = DEFAULT_SETTINGS,
                   preset: str = 'paper-regimes') -> dict[str, Any]:
     """Figures of one run; times are medians over rounds (wall clock, one core)."""
-    from lapping_sim.core.presets import load_preset
-    from lapping_sim.core.rig import LappingRig
-
     rig = LappingRig(load_preset(preset))
     rig.amplitude = amplitude
     decimation = rig.decimation_for(sample_rate)
@@ -82,7 +86,7 @@ def run_benchmark(sample_rate: float = SAMPLE_RATE, amplitude: float = AMPLITUDE
     }
 
 
-def report(figures: dict[str, Any]) -> list[str]:
+def report(figures: dict[str, Any], load_before: float) -> list[str]:
     """Human-readable lines; the last one is machine-readable key=value pairs."""
     return [
         f'window: {figures["window_s"]:.3f} s simulated, {figures["window_strobes"]} strobes, '
@@ -91,16 +95,21 @@ def report(figures: dict[str, Any]) -> list[str]:
         f'classify: {figures["classify_ms"]:.1f} ms per window; ingest: '
         f'{figures["ingest_ms_per_simulated_s"]:.2f} ms per simulated second',
         f'capacity: {figures["realtime_capacity"]:.1f} x real time on one core, classifying every '
-        f'{REFRESH_PERIOD:g} s simulated ({"keeps" if figures["keeps_up_at_10x"] else "does not keep"} up at 10x; '
-        f'at 10x, verdicts no more often than every {figures["min_refresh_period_at_10x_s"]:.3f} s '
+        f'{REFRESH_PERIOD:g} s simulated '
+        f'({"keeps" if figures["keeps_up_at_10x"] else "does not keep"} up at 10x; at 10x, '
+        f'verdicts no more often than every {figures["min_refresh_period_at_10x_s"]:.3f} s '
         f'simulated)',
         f'classify_ms={figures["classify_ms"]:.2f} window_s={figures["window_s"]:.4f} '
-        f'realtime_capacity={figures["realtime_capacity"]:.2f}',
+        f'realtime_capacity={figures["realtime_capacity"]:.2f} {load_fields(load_before)}',
     ]
 
 
-def main() -> None:
-    for line in report(run_benchmark()):
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--rounds', type=int, default=7, help='rounds whose median is taken')
+    args = parser.parse_args(argv)
+    before = machine_load()
+    for line in report(run_benchmark(rounds=args.rounds), before):
         print(line)
 
 

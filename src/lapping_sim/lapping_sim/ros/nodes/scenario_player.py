@@ -17,7 +17,7 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import Float64
 
 from lapping_sim.control.scenario import load_schedule
-from lapping_sim.ros import qos as profiles
+from lapping_sim.ros import topics
 from lapping_sim.ros.node_main import run
 from lapping_sim.ros.node_parameters import SCENARIO_PLAYER
 from lapping_sim.ros.parameters import NodeParameters, help_lines
@@ -26,14 +26,14 @@ HELP = '\n\nParameters (name, default, description):\n' + '\n'.join(help_lines(S
 
 
 class ScenarioPlayer(Node):
-    def __init__(self, qos=profiles):
+    def __init__(self):
         super().__init__('scenario_player',
                          parameter_overrides=[Parameter('use_sim_time', value=True)])
         self.p = p = NodeParameters(self, SCENARIO_PLAYER)
         schedule = load_schedule(p['schedule'])
         self.schedule = (schedule.with_durations(p['step_duration']) if p['step_duration'] > 0
                          else schedule)
-        self.publisher = self.create_publisher(Float64, 'lapping/ultrasonic_amplitude', qos.COMMAND)
+        self.publisher = self.create_publisher(Float64, topics.COMMAND_TOPIC, topics.COMMAND_QOS)
         self.current = self.origin = None
         self.done = False
         steady = Clock(clock_type=ClockType.STEADY_TIME)   # ticks even while the rig is paused

@@ -1,10 +1,10 @@
 """Soak the whole rig: simulator, analyser, recorder and scenario player at real-time factor 1.
 
-    python -m lapping_sim.ros.soak --minutes 10
+    python benchmarks/soak.py --minutes 10
 
 T_a cycles through 0, 10 and 16.5 N m, each held --step-seconds (20) of simulated time.
 The processes start as lapping-rig starts them (lapping_sim.cli.processes, the simulator
-held in lockstep until the recorder and analyser listen). Every --sample-period wall
+held by its start gate until the recorder and analyser listen). Every --sample-period wall
 seconds the RSS and CPU of each node are read from /proc, and the real-time factor from
 the simulator's /diagnostics. At the end the bag's data topics are read back with rosbags
 and their sequence numbers audited, and the analyser's own counts are taken from its last
@@ -13,6 +13,7 @@ less the median over the first cycle after the warm-up (see Usage.growth). The l
 
     soak_lost=<data messages missing from the bag> rss_growth_mb_max=<MB, worst node>
     rtf_median=<achieved real-time factor> analyser_dropped=<chunks> verdicts_skipped=<n>
+    load_before=<1-minute load average at the start> load_after=<at the end>
 """
 
 from __future__ import annotations
@@ -20,7 +21,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import statistics
 import sys
 import time
@@ -28,12 +28,17 @@ from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 
-from lapping_sim.ros.watch import DATA_TOPICS
+from lapping_sim.bag.replay import read_messages
+from lapping_sim.cli.processes import ProcessGroup
+from lapping_sim.cli.rig import CONSUMERS
+from lapping_sim.interface import RIG_DATA_TOPICS
+from lapping_sim.ros.rig_monitor import Monitor
+
+from common import cpu_seconds, machine_load, rss_mb
+
 
 AMPLITUDES = (0.0, 10.0, 16.5)
 NODES = ('simulator', 'analyser', 'recorder', 'scenario_player')
-PAGE = os.sysconf('SC_PAGE_SIZE')
-TICKS = os.sysconf('SC_CLK_TCK')
 
 
 @dataclass
@@ -48,16 +53,14 @@ class Usage:
 
     def sample(self, now: float) -> bool:
         try:
-            rss_pages = int(Path(f'/proc/{self.pid}/statm').read_text().split()[1])
-            stat = Path(f'/proc/{self.pid}/stat').read_text().rsplit(')', 1)[1].split()
-        except (OSError, IndexError, ValueError):
+            rss, cpu = rss_mb(self.pid), cpu_seconds(self.pid)
+        except (OSError, IndexError, ValueError):   # the process is gone
             return False
-        cpu = (int(stat[11]) + int(stat[12])) / TICKS     # utime + stime, s
         if self._last is not None:
             self.cpu_percent.append(100.0 * (cpu - self._last[1]) / max(now - self._last[0], 1e-9))
         self._last = (now, cpu)
         self.times.append(now)
-        self.rss_mb.append(rss_pages * PAGE / 2**20)
+        self.rss_mb.append(rss)
         return True
 
     def growth(self, start: float, window: float) -> float:
@@ -72,7 +75,6 @@ class Usage:
 def audit(bag: Path, topics: tuple[str, ...]) -> dict[str, dict]:
     """Per data topic: messages, first and last sequence, and how many numbers are missing
     from 1 to the last one (before the first one included: the bag must begin at 1)."""
-    from lapping_sim.bag.replay import read_messages
     seen: dict[str, list[int]] = {t: [] for t in topics}
     for topic, _, message in read_messages(bag, set(topics)):
         seen[topic].append(int(message.sequence))
@@ -95,10 +97,7 @@ def schedule_file(path: Path, minutes: float, step_seconds: float) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
-    from lapping_sim.cli.processes import ProcessGroup
-    from lapping_sim.cli.rig import CONSUMERS
-    from lapping_sim.ros.rig_monitor import Monitor
-
+    load_before = machine_load()
     output = Path(args.output or Path('output') / datetime.now().strftime('soak_%Y%m%d_%H%M%S'))
     output.mkdir(parents=True, exist_ok=True)
     duration = schedule_file(output / 'schedule.yaml', args.minutes, args.step_seconds)
@@ -123,7 +122,7 @@ def run(args: argparse.Namespace) -> int:
             if processes.failed() or time.monotonic() > started + duration + args.timeout:
                 raise RuntimeError(f'soak stopped early: failed {processes.failed() or "none"}, '
                                    f'logs in {processes.log_dir}')
-            monitor.spin(0.2)
+            monitor.spin_for(0.2)
             now = time.monotonic()
             if now >= next_sample:
                 next_sample += args.sample_period
@@ -142,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
         codes = processes.stop_all()
         monitor.close()
     print('processes stopped: ' + ', '.join(f'{n} ({c})' for n, c in codes.items()), flush=True)
-    bag = audit(output / "bag", DATA_TOPICS)
+    bag = audit(output / "bag", RIG_DATA_TOPICS)
     warm, cycle = started + args.warmup, len(AMPLITUDES) * args.step_seconds   # wall s at 1x
     growth = {n: u.growth(warm, cycle) for n, u in usage.items()}
     for name, u in usage.items():
@@ -158,7 +157,8 @@ def run(args: argparse.Namespace) -> int:
     skipped = int(analyser.get('analyser: classification', {}).get('verdicts_skipped', -1))
     summary = {'soak_lost': lost, 'rss_growth_mb_max': round(max(growth.values()), 2),
                'rtf_median': round(statistics.median(rtf), 3) if rtf else math.nan,
-               'analyser_dropped': dropped, 'verdicts_skipped': skipped}
+               'analyser_dropped': dropped, 'verdicts_skipped': skipped,
+               'load_before': round(load_before, 2), 'load_after': round(machine_load(), 2)}
     (output / 'soak.json').write_text(json.dumps({
         'summary': summary, 'growth_mb': growth, 'bag': bag, 'analyser': analyser,
         'usage': {n: {'rss_mb': u.rss_mb, 'cpu_percent': u.cpu_percent}
@@ -168,9 +168,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog='python -m lapping_sim.ros.soak', description=__doc__,
+    parser = argparse.ArgumentParser(prog='python benchmarks/soak.py', description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--minutes', type=float, default=10.0, help='simulated minutes (default 10)')
+    parser.add_argument('--minutes', type=float, default=10.0,
+                        help='simulated minutes (default 10)')
     parser.add_argument('--step-seconds', type=float, default=20.0,
                         help='simulated seconds per amplitude step (default 20)')
     parser.add_argument('--warmup', type=float, default=60.0,

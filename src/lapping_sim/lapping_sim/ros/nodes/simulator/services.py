@@ -16,8 +16,9 @@ from rclpy.task import Future
 from std_srvs.srv import Trigger
 
 from lapping_sim.core.trial import trial_failure
-from lapping_sim.ros.rig_messages import to_time
-from lapping_sim.ros.sim_params import MAX_CHUNK_STEPS, MAX_STEP_CHUNKS
+from lapping_sim.ros import topics
+from lapping_sim.ros.messages import to_time
+from lapping_sim.ros.node_parameters import MAX_CHUNK_STEPS, MAX_STEP_CHUNKS
 
 STEP_SLICE = 0.05   # s of work per callback while a step request is worked off
 
@@ -25,12 +26,12 @@ STEP_SLICE = 0.05   # s of work per callback while a step request is worked off
 class RigServices:
     def __init__(self, node):
         self.node, self.owed, self.future = node, 0, None
-        for name, paused in (('pause', True), ('resume', False)):
-            node.create_service(Trigger, f'lapping/{name}',
+        for name, paused in ((topics.PAUSE_SERVICE, True), (topics.RESUME_SERVICE, False)):
+            node.create_service(Trigger, name,
                                 lambda _, response, p=paused: self.on_pause_or_resume(p, response))
-        node.create_service(Trigger, 'lapping/reset', self.on_reset)
+        node.create_service(Trigger, topics.RESET_SERVICE, self.on_reset)
         # its own group: while a step request waits between slices, the timer must run
-        node.create_service(Step, 'lapping/step', self.on_step,
+        node.create_service(Step, topics.STEP_SERVICE, self.on_step,
                             callback_group=MutuallyExclusiveCallbackGroup())
 
     def on_pause_or_resume(self, paused, response):

@@ -31,11 +31,14 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from lapping_sim.bag import BagError, BagWriter, BagWriteError
 from lapping_sim.bag.qos import offered, request_policies
 from lapping_sim.bag.stats import Reception, publisher_key
+from lapping_sim.ros import topics
+from lapping_sim.ros.diagnostics import diagnostic_array
+from lapping_sim.ros.messages import message_class
+from lapping_sim.ros.native_heap import bound_native_heap, trim_native_heap
 from lapping_sim.ros.node_main import run
 from lapping_sim.ros.node_parameters import RECORDER
+from lapping_sim.ros.nodes.recorder.publisher_choice import take_publishers
 from lapping_sim.ros.parameters import NodeParameters
-from lapping_sim.ros.watch import (bound_native_heap, diagnostic_array, message_class,
-                                   take_publishers, trim_native_heap)
 
 DEPTH = 1000            # subscription history: a burst the callbacks fall behind on is kept
 DISCOVERY_PERIOD = 0.5  # s between looks at the publishers of every topic
@@ -59,7 +62,8 @@ class Recorder(Node):
         self.left_out = 0        # messages published after it, taken while draining
         self.reception = Reception(self.get_name(), p['expected_topics'], p['stale_timeout'],
                                    self.now())
-        self.diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.diagnostics = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS_TOPIC,
+                                                 topics.DIAGNOSTICS_QOS)
         self.create_timer(DISCOVERY_PERIOD, self.discover, clock=self.steady)
         self.create_timer(float(p['flush_period']), lambda: (self.bag.flush(), trim_native_heap()),
                           clock=self.steady)

@@ -17,45 +17,47 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from lapping_sim.core.params import parameter_names
+from lapping_sim.core.presets import DEFAULT_PRESET
 from lapping_sim.core.rig import LappingRig
-from lapping_sim.ros import qos as profiles
-from lapping_sim.ros import sim_params
-from lapping_sim.ros.chunk_ahead import ChunkAhead
-from lapping_sim.ros.command_inbox import CommandInbox
+from lapping_sim.ros import topics
 from lapping_sim.ros.dds_profile import transports_in_use, use_simulator_profile
+from lapping_sim.ros.messages import chunk_messages, poincare_message, to_time
 from lapping_sim.ros.node_main import run
-from lapping_sim.ros.pacing import Amplitude, Pace
-from lapping_sim.ros.parameters import NodeParameters
-from lapping_sim.ros.rig_messages import (chunk_messages, diagnostics_message, poincare_message,
-                                          to_time)
-from lapping_sim.ros.rig_services import RigServices
-from lapping_sim.ros.sim_params import DATA_TOPICS
-from lapping_sim.ros.start_gate import StartGate
+from lapping_sim.ros.node_parameters import (MAX_STEP_CHUNKS, SIMULATOR, check_simulator, rig_of,
+                                             rig_specs, simulator_specs)
+from lapping_sim.ros.nodes.simulator.chunk_ahead import ChunkAhead
+from lapping_sim.ros.nodes.simulator.command_inbox import CommandInbox
+from lapping_sim.ros.nodes.simulator.diagnostics import diagnostics_message
+from lapping_sim.ros.nodes.simulator.guarded_amplitude import GuardedAmplitude
+from lapping_sim.ros.nodes.simulator.pacing import Pace
+from lapping_sim.ros.nodes.simulator.services import RigServices
+from lapping_sim.ros.nodes.simulator.start_gate import StartGate
+from lapping_sim.ros.parameters import NodeParameters, help_lines
 
 PHYSICAL = set(parameter_names()) - {'ultrasonic_amplitude'}
 
 
 class SimulatorNode(Node):
-    def __init__(self, qos=profiles):
+    def __init__(self):
         super().__init__('simulator')
         self.get_logger().info(transports_in_use())
-        self.p = p = NodeParameters(self, sim_params.specs_for(self._parameter_overrides),
-                                    sim_params.check, self.on_change)
-        self.rig = LappingRig(sim_params.rig_of(p.values), p['publish_sample_rate'])
+        self.p = p = NodeParameters(self, simulator_specs(self._parameter_overrides),
+                                    check_simulator, self.on_change)
+        self.rig = LappingRig(rig_of(p.values), p['publish_sample_rate'])
         self.rig.advance(0)  # load the compiled kernel now, not in the first chunk
         pub = self.create_publisher
-        self.pubs = tuple(pub(kind, topic, qos.DATA) for kind, topic in zip(
-            (LappingForce, MeshDeflection, PoincareSection), DATA_TOPICS))
-        self.clock_pub = pub(ClockMsg, '/clock', qos.CLOCK)
-        self.diag_pub = pub(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
+        self.pubs = tuple(pub(kind, topic, topics.DATA_QOS) for kind, topic in zip(
+            (LappingForce, MeshDeflection, PoincareSection), topics.DATA_TOPICS))
+        self.clock_pub = pub(ClockMsg, topics.CLOCK_TOPIC, topics.CLOCK_QOS)
+        self.diag_pub = pub(DiagnosticArray, topics.DIAGNOSTICS_TOPIC, topics.DIAGNOSTICS_QOS)
         self.initial_amplitude = p['ultrasonic_amplitude']
-        self.amplitude = Amplitude(self.get_logger(), self.initial_amplitude)
-        self.inbox = CommandInbox(self, 'lapping/ultrasonic_amplitude', qos.COMMAND)
+        self.amplitude = GuardedAmplitude(self.get_logger(), self.initial_amplitude)
+        self.inbox = CommandInbox(self, topics.COMMAND_TOPIC, topics.COMMAND_QOS)
         self.rig_services = RigServices(self)
         self.sequence = self.strobe_sequence = 0
         self.paused, self.failure = False, ''
         self.pace, self.carry, self.ahead = Pace(), 0.0, ChunkAhead()
-        self.gate = StartGate(self.pubs, DATA_TOPICS, p['wait_for_subscribers'],
+        self.gate = StartGate(self.pubs, topics.DATA_TOPICS, p['wait_for_subscribers'],
                               p['wait_timeout'], self.get_logger())
         self.set_decimation()
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -125,7 +127,7 @@ class SimulatorNode(Node):
         if 'ultrasonic_amplitude' in changes:
             self.amplitude.set(changes['ultrasonic_amplitude'])
         if PHYSICAL & set(changes) or 'publish_sample_rate' in changes:   # the exact step serves it
-            self.rig = self.rig.rebuilt(sim_params.rig_of(self.p.values),
+            self.rig = self.rig.rebuilt(rig_of(self.p.values),
                                         self.p['publish_sample_rate'])
             self.get_logger().info(f'rig rebuilt at t = {self.rig.time:.9g} s')
         self.set_decimation()
@@ -134,9 +136,24 @@ class SimulatorNode(Node):
             self.timer = self.create_timer(changes['chunk_period'], self.on_tick, clock=self.steady)
 
 
+def help_text():
+    lines = ['Emulates the ultrasonic lapping rig of a spiral bevel gear pair in real time.',
+             '', 'Topics:']
+    lines += [f'  {name:30} {topics.short_type(topics.TOPIC_TYPES[name]):32} {way:3}  {text}'
+              for name, way, text in topics.SIMULATOR_TOPICS]
+    lines += ['', 'Services:']
+    lines += [f'  {name:30} {topics.short_type(topics.SERVICE_TYPES[name]):32} {text}'
+              for name, text in topics.SIMULATOR_SERVICES]
+    lines += ['', f'MAX_STEP_CHUNKS = {MAX_STEP_CHUNKS}', '', 'Node parameters (name, default, '
+              'description):', *help_lines(SIMULATOR), '', f'Rig parameters (default: preset '
+              f'{DEFAULT_PRESET}; changes at run time rebuild the rig at the current state):',
+              *help_lines(rig_specs(DEFAULT_PRESET))]
+    return '\n'.join(lines)
+
+
 def main(args=None):
     use_simulator_profile()   # before rclpy.init creates the participant
-    return run(SimulatorNode, 'ros2 run lapping_sim simulator', sim_params.help_text(), args)
+    return run(SimulatorNode, 'ros2 run lapping_sim simulator', help_text(), args)
 
 
 if __name__ == '__main__':

@@ -21,12 +21,12 @@ from rclpy.parameter_client import AsyncParameterClient
 from std_msgs.msg import Float64
 
 from lapping_sim.analysis.published import stamp_seconds
+from lapping_sim.analysis.published import stamp_seconds
 from lapping_sim.control.loop import DONE, PROBE, STEP, ControlLoop
-from lapping_sim.control.parameters import SEARCH_PARAMETERS
-from lapping_sim.control.search import AmplitudeSearch, SearchSettings
-from lapping_sim.ros import qos as profiles
+from lapping_sim.control.search import AmplitudeSearch
+from lapping_sim.ros import topics
 from lapping_sim.ros.node_main import run
-from lapping_sim.ros.node_parameters import CONTROLLER, check_search
+from lapping_sim.ros.node_parameters import CONTROLLER, check_search, search_settings
 from lapping_sim.ros.parameters import NodeParameters, help_lines
 
 
@@ -42,27 +42,28 @@ def guarded(callback):
 
 
 class ControllerNode(Node):
-    def __init__(self, qos=profiles):
+    def __init__(self):
         super().__init__('controller')
         self.p = p = NodeParameters(self, CONTROLLER, check_search)
-        search = AmplitudeSearch(SearchSettings.from_parameters(
-            {s['name']: p[s['name']] for s in SEARCH_PARAMETERS}))
+        search = AmplitudeSearch(search_settings(p.values))
         self.loop = ControlLoop(search, float(p['refresh_period']), bool(p['lockstep']),
                                 self.get_logger().info)
-        self.command = self.create_publisher(Float64, 'lapping/ultrasonic_amplitude', qos.COMMAND)
-        self.forces = self.create_subscription(LappingForce, 'lapping/force', lambda m: self.do(
-            self.loop.chunk(m, stamp_seconds(m.header))), qos.DATA)
-        self.create_subscription(RegimeClassification, 'lapping/regime', lambda m: self.do(
-            self.loop.verdict(m, stamp_seconds(m.header))), qos.REGIME)
-        self.step_client = self.create_client(Step, 'lapping/step')
+        self.command = self.create_publisher(Float64, topics.COMMAND_TOPIC, topics.COMMAND_QOS)
+        self.forces = self.create_subscription(LappingForce, topics.FORCE_TOPIC, lambda m: self.do(
+            self.loop.chunk(m, stamp_seconds(m.header))), topics.DATA_QOS)
+        self.create_subscription(RegimeClassification, topics.REGIME_TOPIC, lambda m: self.do(
+            self.loop.verdict(m, stamp_seconds(m.header))), topics.REGIME_QOS)
+        self.step_client = self.create_client(Step, topics.STEP_SERVICE)
         self.parameters = AsyncParameterClient(self, p['simulator_node'])
         self.state, self.ready_since, self.progress = 'waiting', None, time.monotonic()
         self.create_timer(0.2, self.tick)
 
     def ready(self):
         """The simulator is up, an analyser listens on every data topic, and so do we."""
-        ready = self.forces.get_publisher_count() >= 1 and self.count_publishers('lapping/regime') \
-            and all(self.count_subscribers(t) for t in ('lapping/deflection', 'lapping/poincare'))
+        ready = self.forces.get_publisher_count() >= 1 \
+            and self.count_publishers(topics.REGIME_TOPIC) \
+            and all(self.count_subscribers(t) for t in (topics.DEFLECTION_TOPIC,
+                                                        topics.POINCARE_TOPIC))
         return ready and (not self.p['lockstep'] or (
             self.step_client.service_is_ready() and self.parameters.services_are_ready()))
 

@@ -1,4 +1,4 @@
-"""Benchmark of the simulator node over real DDS: `python -m lapping_sim.ros.node_bench`.
+"""Benchmark of the simulator node over real DDS: `python benchmarks/node_bench.py`.
 
 Starts the installed `simulator` executable (found like `ros2 run` finds it) in a
 subprocess on a private ROS domain and measures, in one run, with a probe node that
@@ -34,25 +34,25 @@ import time
 from collections import namedtuple
 
 import numpy as np
-import rclpy
-from ament_index_python.packages import get_package_prefix
 from lapping_msgs.msg import LappingForce, MeshDeflection
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64
 
 from lapping_sim.bag.cdr import ENCAPSULATION_HEADER, header_sequence, header_sequence_offset
-from lapping_sim.core.bench import machine_load
 from lapping_sim.core.params import DEFAULT_PUBLISH_SAMPLE_RATE
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
-from lapping_sim.ros import qos
-from lapping_sim.ros.rig_messages import chunk_messages
+from lapping_sim.ros import topics
+from lapping_sim.ros.messages import chunk_messages
+from lapping_sim.ros.probe import ProbeNode
+
+from common import cpu_seconds, executable, machine_load
 
 FACTORS = (1, 2, 5, 10, 15, 20, 25, 30, 40, 50, 60, 70, 80, 100)
 Received = namedtuple('Received', 'wall stamp sequence sample_period amplitude')
+SIMULATOR = '/simulator'   # the node benchmarked, started under this name
 
 
 def received(wall, data):
@@ -63,67 +63,43 @@ def received(wall, data):
     return Received(wall, sec + 1e-9 * nanosec, *struct.unpack_from(order + 'Qdd', data, offset))
 
 
-def simulator_executable():
-    return os.path.join(get_package_prefix('lapping_sim'), 'lib', 'lapping_sim', 'simulator')
+class Probe(ProbeNode):
+    """Subscribes to the force and deflection topics like a recorder; commands T_a; sets and
+    reads the simulator's parameters."""
 
-
-def cpu_seconds(pid):
-    with open(f'/proc/{pid}/stat') as f:
-        fields = f.read().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')  # utime + stime
-
-
-class Probe:
     def __init__(self, domain_id):
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=domain_id)
-        self.node = rclpy.create_node('node_bench_probe', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        super().__init__('node_bench_probe', domain_id, period=0.01)
         # Serialized messages, as the recorder takes them: decoding 1.5 MB of samples into
         # Python per chunk at 60x would cost this process a quarter of a core on the two
         # the node runs on. Kept: what each chunk's header says, not the chunk.
         self.forces, self.deflection_sequences = [], []
         self.node.create_subscription(
-            LappingForce, 'lapping/force',
-            lambda data: self.forces.append(received(time.monotonic(), data)), qos.DATA,
+            LappingForce, topics.FORCE_TOPIC,
+            lambda data: self.forces.append(received(time.monotonic(), data)), topics.DATA_QOS,
             raw=True)
         self.node.create_subscription(
-            MeshDeflection, 'lapping/deflection',
-            lambda data: self.deflection_sequences.append(header_sequence(data)), qos.DATA,
-            raw=True)
-        self.command = self.node.create_publisher(Float64, 'lapping/ultrasonic_amplitude',
-                                                  qos.COMMAND)
-        self.parameters = AsyncParameterClient(self.node, '/simulator')
+            MeshDeflection, topics.DEFLECTION_TOPIC,
+            lambda data: self.deflection_sequences.append(header_sequence(data)),
+            topics.DATA_QOS, raw=True)
+        self.command = self.node.create_publisher(Float64, topics.COMMAND_TOPIC,
+                                                  topics.COMMAND_QOS)
+        self.parameters = AsyncParameterClient(self.node, SIMULATOR)
 
-    def spin_until(self, predicate, timeout):
-        end = time.monotonic() + timeout
-        while not predicate():
-            if time.monotonic() > end:
-                raise TimeoutError('the simulator did not answer in time')
-            self.executor.spin_once(timeout_sec=0.01)
-
-    def spin_for(self, seconds):
-        end = time.monotonic() + seconds
-        while (left := end - time.monotonic()) > 0:
-            self.executor.spin_once(timeout_sec=min(0.01, left))
+    def wait_for(self, predicate, timeout):
+        if not self.spin_until(predicate, timeout):
+            raise TimeoutError('the simulator did not answer in time')
 
     def set(self, **values):
         future = self.parameters.set_parameters([Parameter(k, value=v) for k, v in values.items()])
-        self.spin_until(future.done, 30.0)
+        self.wait_for(future.done, 30.0)
         results = future.result().results
         if not all(r.successful for r in results):
             raise RuntimeError(f'parameters refused: {[r.reason for r in results]}')
 
     def get(self, name):
         future = self.parameters.get_parameters([name])
-        self.spin_until(future.done, 30.0)
+        self.wait_for(future.done, 30.0)
         return parameter_value_to_python(future.result().values[0])
-
-    def close(self):
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
 
 def profile_chunk(amplitude, seconds=0.5, rounds=5):
@@ -178,7 +154,7 @@ def measure_latency(probe, count, chunk_period):
         start = len(probe.forces)
         sent = time.monotonic()
         probe.command.publish(Float64(data=value))
-        probe.spin_until(lambda: any(r.amplitude == value for r in probe.forces[start:]), 10.0)
+        probe.wait_for(lambda: any(r.amplitude == value for r in probe.forces[start:]), 10.0)
         arrived = next(r.wall for r in probe.forces[start:] if r.amplitude == value)
         latencies.append(arrived - sent)
         probe.spin_for(random.uniform(0.0, chunk_period))   # sample every phase of the timer
@@ -220,7 +196,7 @@ def sequence_gaps(sequences):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog='python -m lapping_sim.ros.node_bench',
+    parser = argparse.ArgumentParser(prog='python benchmarks/node_bench.py',
                                      description=__doc__.split('\n\n')[0])
     parser.add_argument('--factors', default=','.join(map(str, FACTORS)),
                         help='real-time factors to try, in increasing order')
@@ -238,15 +214,17 @@ def main(argv=None):
     for amplitude in (0.0, 10.0):
         profile[f'{amplitude:g}'] = figures = profile_chunk(amplitude)
         print(f'one 0.5 s chunk at T_a={amplitude:g} N m: kernel {figures["kernel_ms"]:.2f} ms, '
-              f'messages {figures["messages_ms"]:.2f} ms, serialise {figures["serialize_ms"]:.2f} ms')
+              f'messages {figures["messages_ms"]:.2f} ms, '
+              f'serialise {figures["serialize_ms"]:.2f} ms')
     env = dict(os.environ, ROS_DOMAIN_ID=str(args.domain_id))
     log = tempfile.TemporaryFile('w+')
-    proc = subprocess.Popen([simulator_executable(), '--ros-args', '-r', '__node:=simulator',
-                             '-p', 'real_time_factor:=1.0'], env=env, stdout=log, stderr=log)
+    proc = subprocess.Popen([executable('simulator'), '--ros-args',
+                             '-r', f'__node:={SIMULATOR[1:]}', '-p', 'real_time_factor:=1.0'],
+                            env=env, stdout=log, stderr=log)
     probe = Probe(args.domain_id)
     try:
-        probe.spin_until(lambda: len(probe.forces) > 10, 60.0)
-        probe.spin_until(probe.parameters.services_are_ready, 30.0)
+        probe.wait_for(lambda: len(probe.forces) > 10, 60.0)
+        probe.wait_for(probe.parameters.services_are_ready, 30.0)
         chunk_period = probe.get('chunk_period')
         rate = 1.0 / probe.forces[-1].sample_period
         cpu = {}

@@ -1,4 +1,4 @@
-"""Benchmark of the bag layer: `python -m lapping_sim.bag.bench [--messages N] [--no-live]`.
+"""Benchmark of the bag layer: `python benchmarks/bag_bench.py [--messages N] [--no-live]`.
 
 1. The writer in process: LappingForce-sized messages (200 float64 samples, a noisy
    sine like the rig's force), chunk closed every 100 messages (the recorder's
@@ -9,7 +9,8 @@
    the recorder's CPU share (fraction of one core, from /proc) over a steady
    window, and what it received and missed.
 
-The last line printed is one JSON object with every figure.
+The last line printed is one JSON object with every figure and the 1-minute load average
+before and after the run.
 """
 
 import argparse
@@ -26,9 +27,16 @@ import time
 import numpy as np
 
 from lapping_sim.bag.cdr import header_sequence_offset
+from lapping_sim.bag.metadata import BagMetadata
 from lapping_sim.bag.writer import BagWriter
+from lapping_sim.cli.processes import LaunchError
+from lapping_sim.interface import FORCE_TOPIC, TOPIC_TYPES, absolute
+from lapping_sim.ros.probe import ProbeNode
+
+from common import cpu_seconds, executable, machine_load
 
 T0 = 1_700_000_000_000_000_000
+TOPIC = absolute(FORCE_TOPIC)   # as the recorder records it
 
 
 def lapping_force_cdr(sequence, force, frame_id='lapping_rig', stamp_ns=0, stats=(0.0,) * 4,
@@ -63,7 +71,7 @@ def writer_throughput(directory, compression, messages=50000, samples=200, flush
     offset, _ = header_sequence_offset(pool[0])
     path = os.path.join(directory, f'bench_{compression}')
     bag = BagWriter(path, compression=compression).start()
-    bag.register('/lapping/force', 'lapping_msgs/msg/LappingForce')
+    bag.register(TOPIC, TOPIC_TYPES[FORCE_TOPIC])
     payload = 0
     start = time.perf_counter()
     for i in range(1, messages + 1):
@@ -71,7 +79,7 @@ def writer_throughput(directory, compression, messages=50000, samples=200, flush
         data[offset:offset + 8] = struct.pack('<Q', i)
         payload += len(data)
         t = T0 + i * 10_000_000
-        bag.add('/lapping/force', bytes(data), t, t)
+        bag.add(TOPIC, bytes(data), t, t)
         if i % flush_every == 0:
             bag.flush()
     bag.finish()
@@ -83,41 +91,23 @@ def writer_throughput(directory, compression, messages=50000, samples=200, flush
             'bytes_on_disk': on_disk, 'compression_ratio': payload / on_disk}
 
 
-def find_executable(package, name):
-    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
-        path = os.path.join(prefix, 'lib', package, name)
-        if prefix and os.access(path, os.X_OK):
-            return path
-    return None
-
-
-def cpu_seconds(pid):
-    with open(f'/proc/{pid}/stat') as f:
-        fields = f.read().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
-
-
 def free_domain(candidates=range(233 - 1, 200, -1)):
     """A ROS domain in which no participant shows up within a second."""
-    import rclpy
     for domain in candidates:
-        context = rclpy.Context()
-        rclpy.init(context=context, domain_id=domain)
-        node = rclpy.create_node('bench_probe', context=context)
-        time.sleep(1.0)
-        others = [n for n, _ in node.get_node_names_and_namespaces() if n != 'bench_probe']
-        node.destroy_node()
-        rclpy.shutdown(context=context)
+        probe = ProbeNode('bench_probe', domain)
+        probe.spin_for(1.0)
+        others = [n for n, _ in probe.node.get_node_names_and_namespaces() if n != 'bench_probe']
+        probe.close()
         if not others:
             return domain
     raise RuntimeError('no free ROS domain found')
 
 
 def recorder_cpu(directory, window=10.0, write=print):
-    simulator, recorder = find_executable('lapping_sim', 'simulator'), \
-        find_executable('lapping_sim', 'recorder')
-    if not (simulator and recorder):
-        return {'skipped': 'simulator or recorder executable not installed'}
+    try:
+        simulator, recorder = executable('simulator'), executable('recorder')
+    except LaunchError as error:
+        return {'skipped': str(error)}
     env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain()), PYTHONUNBUFFERED='1')
     bag_dir = os.path.join(directory, 'live')
     logs = {n: open(os.path.join(directory, f'{n}.log'), 'w+') for n in ('sim', 'rec', 'rec_out')}
@@ -126,7 +116,7 @@ def recorder_cpu(directory, window=10.0, write=print):
                            stdout=logs['rec_out'], stderr=logs['rec'])
     try:
         deadline = time.monotonic() + 90
-        while time.monotonic() < deadline and 'recording /lapping/force' not in open(
+        while time.monotonic() < deadline and f'recording {TOPIC}' not in open(
                 logs['rec'].name).read():
             if rec.poll() is not None or sim.poll() is not None:
                 return {'skipped': 'simulator or recorder exited early'}
@@ -148,9 +138,8 @@ def recorder_cpu(directory, window=10.0, write=print):
             f.close()
     report = open(logs['rec_out'].name).read()
     write(report.strip())
-    from lapping_sim.bag.metadata import BagMetadata
     meta = BagMetadata.load(bag_dir)
-    force = meta.topics.get('/lapping/force')
+    force = meta.topics.get(TOPIC)
     return {'recorder_cpu_share': (c1 - c0) / (w1 - w0),
             'simulator_cpu_share': (s1 - s0) / (w1 - w0),
             'window_s': w1 - w0, 'bag_messages': meta.message_count,
@@ -168,7 +157,7 @@ def main(argv=None):
     parser.add_argument('--no-live', action='store_true', help='skip the simulator + recorder run')
     parser.add_argument('--window', type=float, default=10.0, help='s of CPU measurement')
     args = parser.parse_args(argv)
-    results = {}
+    results = {'load_before': machine_load()}
     with tempfile.TemporaryDirectory(prefix='lapping_bag_bench_') as directory:
         for compression in ('zstd', 'none'):
             r = results[f'writer_{compression}'] = writer_throughput(directory, compression,
@@ -187,6 +176,7 @@ def main(argv=None):
                       f'{r["force_messages_per_s"]:.0f} force messages/s, '
                       f'{r["bag_bytes_per_s"] / 1e3:.0f} kB/s to disk, missed {r["missed"]}',
                       flush=True)
+    results['load_after'] = machine_load()
     print(json.dumps(results))
     return 0
 

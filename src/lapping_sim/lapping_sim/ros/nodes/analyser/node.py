@@ -7,7 +7,7 @@ are driven by the data's own simulated time, one every refresh_period of it,
 so a verdict depends only on the data: the same in lockstep, paused, at any
 real-time factor and in replay. Each change of regime is logged.
 
-Classification runs in a worker thread (lapping_sim.ros.watch): the executor
+Classification runs in a worker thread (classifier_worker): the executor
 only windows the chunks, so none is lost to a slow verdict; a verdict that
 cannot keep up is skipped and counted. An input silent for stale_timeout
 (steady clock) turns /diagnostics to WARN and replaces the latched verdict with
@@ -27,23 +27,27 @@ from lapping_sim.analysis.published import verdict_values
 from lapping_sim.analysis.rig_stream import RigStream
 from lapping_sim.analysis.stream import Analyser
 from lapping_sim.bag.stats import publisher_key
-from lapping_sim.ros import qos as profiles
+from lapping_sim.ros import topics
+from lapping_sim.ros.diagnostics import diagnostic_array
+from lapping_sim.ros.messages import to_time
+from lapping_sim.ros.native_heap import bound_native_heap, trim_native_heap
 from lapping_sim.ros.node_main import run
 from lapping_sim.ros.node_parameters import analyser_specs, analysis_settings, check_analysis
+from lapping_sim.ros.nodes.analyser.classifier_worker import ClassifierWorker, classification_row
+from lapping_sim.ros.nodes.analyser.input_watch import InputWatch, stale_verdict
 from lapping_sim.ros.parameters import NodeParameters, help_lines
-from lapping_sim.ros.rig_messages import to_time
-from lapping_sim.ros.watch import (ClassifierWorker, InputWatch, bound_native_heap,
-                                   classification_row, diagnostic_array, stale_verdict,
-                                   trim_native_heap)
 
-
-HELP = '\n'.join(['', 'Subscribes lapping/force, lapping/deflection, lapping/poincare; publishes',
-                  'lapping/regime (latched) and /diagnostics.', '', 'Parameters (name, default, '
-                  'description):', *help_lines(analyser_specs({}))])
+INPUTS = ((LappingForce, topics.FORCE_TOPIC, 'force'),
+          (MeshDeflection, topics.DEFLECTION_TOPIC, 'deflection'),
+          (PoincareSection, topics.POINCARE_TOPIC, 'poincare'))   # RigStream's method per topic
+HELP = '\n'.join(['', f'Subscribes {", ".join(topic for _, topic, _ in INPUTS)}; publishes',
+                  f'{topics.REGIME_TOPIC} (latched) and {topics.DIAGNOSTICS_TOPIC}.', '',
+                  'Parameters (name, default, description):',
+                  *help_lines(analyser_specs({}))])
 
 
 class AnalyserNode(Node):
-    def __init__(self, qos=profiles):
+    def __init__(self):
         super().__init__('analyser')
         bound_native_heap()
         self.p = p = NodeParameters(self, analyser_specs(self._parameter_overrides),
@@ -53,20 +57,20 @@ class AnalyserNode(Node):
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.last_regime = self.last_verdict = None
         self.latched_is_current = False   # the latched verdict is on data, not a stale one
-        self.regime_pub = self.create_publisher(RegimeClassification, 'lapping/regime', qos.REGIME)
-        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
+        self.regime_pub = self.create_publisher(RegimeClassification, topics.REGIME_TOPIC,
+                                                topics.REGIME_QOS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS_TOPIC,
+                                              topics.DIAGNOSTICS_QOS)
         self.wake = self.create_guard_condition(self.publish_results)
         self.worker = ClassifierWorker(self.analyser.evaluate, self.wake.trigger,
                                        p['classify_delay'])
-        topics = []
-        for kind, topic, handler in ((LappingForce, 'lapping/force', self.stream.force),
-                                     (MeshDeflection, 'lapping/deflection', self.stream.deflection),
-                                     (PoincareSection, 'lapping/poincare', self.stream.poincare)):
-            topics.append(self.resolve_topic_name(topic))
+        inputs = []
+        for kind, topic, method in INPUTS:
+            inputs.append(self.resolve_topic_name(topic))
             self.create_subscription(kind, topic, functools.partial(
-                self.on_message, handler, topics[-1]), qos.DATA)
-        self.poincare_topic = topics[2]
-        self.inputs = InputWatch(topics, p['stale_timeout'], self.now())
+                self.on_message, getattr(self.stream, method), inputs[-1]), topics.DATA_QOS)
+        self.poincare_topic = inputs[2]
+        self.inputs = InputWatch(inputs, p['stale_timeout'], self.now())
         self.create_timer(p['diagnostics_period'], self.publish_diagnostics, clock=self.steady)
         self.create_timer(min(0.25, p['diagnostics_period']), self.check_stale, clock=self.steady)
 

@@ -1,20 +1,27 @@
 """Map benchmark: points per second on 1 and 2 workers, against today's sweep point, in one run.
 
+    python benchmarks/map_bench.py [--preset NAME | --params-file FILE] [--set KEY=VALUE]
+                                   [--settle S] [--window S]
+
 The reference is the sweep's point as it was before the quick evidence: settle,
 then the analyser's algorithm on `window` seconds of samples at the node's publish
 rate, in this process (one core). The map is timed on a LocalCluster of 1 and of
 2 worker processes, both started and warmed first (numba's cache loaded) so that
-start-up is not counted; the three are timed in turn, round after round.
+start-up is not counted; the three are timed in turn, round after round. The last two
+lines are machine-readable key=value pairs, with the 1-minute load average before and after.
 """
 
 from __future__ import annotations
 
+import argparse
 import math
+import sys
 import time
 from typing import Any
 
 import numpy as np
 
+from lapping_sim.cli.sim import parameter_options, point_options, rig_from
 from lapping_sim.core.params import RigParameters
 from lapping_sim.core.rig import LappingRig
 from lapping_sim.studies import table
@@ -22,6 +29,8 @@ from lapping_sim.studies.axes import Axis
 from lapping_sim.studies.engine import Log, local_cluster
 from lapping_sim.studies.map import Study, compute_row
 from lapping_sim.studies.point import continue_row, evaluate
+
+from common import load_fields, machine_load
 
 # Many short rows (32 tasks of 11 points), so that the last row on one worker while the
 # other waits is a small part of the time two workers take.
@@ -31,8 +40,10 @@ REFERENCE_AMPLITUDES = (0.0, 4.0, 8.0, 12.0, 16.0, 20.0)   # N m: every regime o
 BENCH_ROUNDS = 3
 
 
-def _warm(params: RigParameters) -> None:
-    continue_row(params, 'ultrasonic_amplitude', [10.0], 0.01, 0.02)
+# One short row, run in this process and on every worker before the timing: numba's cache
+# loaded, first calls made. continue_row itself goes to the workers (by reference: they
+# import lapping_sim, not this script).
+WARM_ROW = ('ultrasonic_amplitude', [10.0], 0.01, 0.02)
 
 
 def reference_seconds_per_point(params: RigParameters, settle: float, window: float) -> float:
@@ -64,12 +75,12 @@ def run(params: RigParameters, settle: float, window: float, log: Log,
         f'analysed) at {len(REFERENCE_AMPLITUDES)} amplitudes in this process, then a map of '
         f'{study.points} points ({len(BENCH_X.values)} T_a x {len(BENCH_Y.values)} T_m) on a '
         f'LocalCluster of 1 and of 2 workers...')
-    _warm(params)
+    continue_row(params, *WARM_ROW)
     best = {'reference': math.inf, 1: math.inf, 2: math.inf}
     tables = {}
     with local_cluster(1) as one, local_cluster(2) as two, Client(one) as c1, Client(two) as c2:
         for client in (c1, c2):
-            client.run(_warm, params)
+            client.run(continue_row, params, *WARM_ROW)
         for round_ in range(rounds):
             best['reference'] = min(best['reference'],
                                     reference_seconds_per_point(params, settle, window))
@@ -86,3 +97,33 @@ def run(params: RigParameters, settle: float, window: float, log: Log,
             'map_points_per_second_2': two_rate, 'scaling': two_rate / one_rate,
             'speedup_per_core': one_rate * best['reference'], 'quick_fraction': quick,
             'identical': float(tables[1] == tables[2])}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='python benchmarks/map_bench.py', description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parameter_options(parser)   # as lapping-sim map takes them
+    point_options(parser)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    before = machine_load()
+    figures = run(rig_from(args).params, args.settle, args.window,
+                  lambda line: print(line, file=sys.stderr, flush=True))
+    print(f'sweep (full analysis) {figures["sweep_points_per_second"]:.3g} points/s per core; '
+          f'map {figures["map_points_per_second_1"]:.3g} points/s on 1 worker '
+          f'({figures["speedup_per_core"]:.2f}x per core, {100 * figures["quick_fraction"]:.0f}% '
+          f'of points decided by the quick evidence), {figures["map_points_per_second_2"]:.3g} '
+          f'on 2; tables identical: {bool(figures["identical"])}')
+    print(' '.join(f'{k}={figures[k]:.4g}' for k in ('sweep_points_per_second', 'speedup_per_core',
+                                                     'quick_fraction', 'identical')))
+    print(' '.join(f'{k}={figures[k]:.4g}' for k in ('map_points_per_second_1',
+                                                     'map_points_per_second_2', 'scaling'))
+          + ' ' + load_fields(before))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
