@@ -22,6 +22,7 @@ from lapping_sim.analysis.settings import REFRESH_PERIOD, AnalysisSettings
 from lapping_sim.analysis.stream import Analyser
 from lapping_sim.bag.errors import BagContentError, BagError
 from lapping_sim.bag.replay import RIG_TOPICS, read_messages
+from lapping_sim.cli.command import run_command
 from lapping_sim.core.presets import DEFAULT_PRESET, load_preset, preset_names
 
 # Samples kept per segment for the plots (the analysis itself keeps its own window).
@@ -132,11 +133,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    try:
-        segments, verdicts = analyse(args.bag, args.preset, args.refresh_period)
-    except BagError as error:
-        print(f'lapping-analyse: error: {error}', file=sys.stderr)
-        return 2
+    return run_command('lapping-analyse', lambda: run(args), (BagError,))
+
+
+def run(args: argparse.Namespace) -> int:
+    segments, verdicts = analyse(args.bag, args.preset, args.refresh_period)
     table = rows(segments)
     print_table(table)
     if args.json:

@@ -6,6 +6,7 @@ import sys
 from lapping_sim.bag.errors import BagError
 from lapping_sim.bag.reader import info_text
 from lapping_sim.bag.recover import recover
+from lapping_sim.cli.command import run_command
 
 
 def cmd_info(args):
@@ -46,14 +47,8 @@ def build_parser():
 
 def main(argv=None):
     args = build_parser().parse_args(argv)
-    try:
-        return args.func(args)
-    except BagError as exc:
-        print(f'lapping-bag {args.command}: error: {exc}', file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print(f'lapping-bag {args.command}: interrupted', file=sys.stderr)
-        return 130
+    return run_command(f'lapping-bag {args.command}', lambda: args.func(args), (BagError,),
+                       code=1, interrupted='')
 
 
 if __name__ == '__main__':

@@ -18,6 +18,7 @@ from pathlib import Path
 from lapping_sim.analysis.settings import REFRESH_PERIOD
 from lapping_sim.bag.errors import BagError
 from lapping_sim.cli import analyse as offline
+from lapping_sim.cli.command import run_command
 from lapping_sim.cli.processes import LaunchError, ProcessGroup
 from lapping_sim.control.scenario import (DEFAULT_SCENARIO, ScenarioError, load_schedule,
                                           schedule_of)
@@ -125,14 +126,8 @@ def _interrupt(signum, frame):
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     signal.signal(signal.SIGTERM, _interrupt)
-    try:
-        return run(args)
-    except KeyboardInterrupt:
-        print('lapping-rig: interrupted; processes stopped', file=sys.stderr)
-        return 130
-    except (LaunchError, ScenarioError, BagError) as error:
-        print(f'lapping-rig: error: {error}', file=sys.stderr)
-        return 2
+    return run_command('lapping-rig', lambda: run(args), (LaunchError, ScenarioError, BagError),
+                       interrupted='; processes stopped')
 
 
 if __name__ == '__main__':

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lapping_sim.cli.command import run_command
 from lapping_sim.core import bench
 from lapping_sim.core.errors import ParameterError, PresetError
 from lapping_sim.core.params import parameter_info
@@ -243,15 +244,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    try:
-        return args.func(args)
-    except (ParameterError, PresetError, StudyError) as error:
-        print(f'lapping-sim: error: {error}', file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print('lapping-sim: interrupted; finished rows are kept: rerun the same command to finish',
-              file=sys.stderr)
-        return 130
+    return run_command('lapping-sim', lambda: args.func(args),
+                       (ParameterError, PresetError, StudyError),
+                       interrupted='; finished rows are kept: rerun the same command to finish')
 
 
 if __name__ == '__main__':
