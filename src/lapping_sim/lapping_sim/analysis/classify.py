@@ -40,6 +40,7 @@ REGIME_QUASI_PERIODIC = 3
 REGIME_CHAOTIC = 4
 REGIME_TRANSIENT = 5
 SPARSE_SAMPLES_PER_IMPACT = 10.0   # below: impact counts from samples are likely too low
+LYAPUNOV_MIN_SERIES = 64   # samples or strobes below which no Lyapunov estimate is tried
 NOT_ESTIMATED = 'Lyapunov not estimated: the motion is periodic'
 
 REGIME_NAMES = {REGIME_INSUFFICIENT_DATA: 'insufficient data',
@@ -110,9 +111,26 @@ def classify(x: ArrayLike, force: ArrayLike, sample_period: float, strobe_x: Arr
     if math.isnan(time_since_change):
         raise AnalysisError('time_since_change', time_since_change, 'must not be NaN')
     build = _Builder(amplitude, end_time)
+    window = _window(build, {'x': x, 'force': force, 'strobe_x': strobe_x,
+                             'strobe_x_dot': strobe_x_dot}, chunk_stats, dt, t_strobe)
+    if isinstance(window, Verdict):
+        return window
+    xs, fs, px, pv = window
+    settle = settings.settle_strobes * t_strobe
+    build.force(fs, dt, chunk_stats, settings)
+    if time_since_change < settle:
+        return build.done(REGIME_TRANSIENT, 1.0,
+                          f'{time_since_change:.4g} s since the amplitude change, settle time '
+                          f'{settle:.4g} s ({settings.settle_strobes:g} strobe periods)')
+    return _settled_verdict(build, xs, px, pv, dt, t_mesh, t_strobe, chunk_stats, settings)
+
+
+def _window(build: _Builder, series: dict[str, ArrayLike], chunk_stats: Sequence[ChunkStats],
+            dt: float, t_strobe: float) -> tuple[NDArray[np.float64], ...] | Verdict:
+    """The window's x, force, strobe_x and strobe_x_dot as flat float64 arrays, or the
+    insufficient-data verdict on why they cannot be classified."""
     arrays = {}
-    for name, values in (('x', x), ('force', force), ('strobe_x', strobe_x),
-                         ('strobe_x_dot', strobe_x_dot)):
+    for name, values in series.items():
         try:
             arrays[name] = np.asarray(values, dtype=np.float64).reshape(-1)
         except (TypeError, ValueError):
@@ -130,14 +148,13 @@ def classify(x: ArrayLike, force: ArrayLike, sample_period: float, strobe_x: Arr
         return build.insufficient(f'strobe_x has {px.size} samples but strobe_x_dot {pv.size}')
     if xs.size and fs.size and xs.size != fs.size:
         return build.insufficient(f'x has {xs.size} samples but force {fs.size}')
+    return xs, fs, px, pv
 
-    settle = settings.settle_strobes * t_strobe
-    build.force(fs, dt, chunk_stats, settings)
-    if time_since_change < settle:
-        return build.done(REGIME_TRANSIENT, 1.0,
-                          f'{time_since_change:.4g} s since the amplitude change, settle time '
-                          f'{settle:.4g} s ({settings.settle_strobes:g} strobe periods)')
 
+def _settled_verdict(build: _Builder, xs: NDArray[np.float64], px: NDArray[np.float64],
+                     pv: NDArray[np.float64], dt: float, t_mesh: float, t_strobe: float,
+                     chunk_stats: Sequence[ChunkStats], settings: AnalysisSettings) -> Verdict:
+    """The rules past the transient: the contact, then a period, then the chaos tests."""
     contact = _contact(xs, dt, t_mesh, chunk_stats, settings)
     if contact is None:
         return build.insufficient('no deflection samples and no impact counts: contact unknown')
@@ -174,7 +191,14 @@ def classify(x: ArrayLike, force: ArrayLike, sample_period: float, strobe_x: Arr
                           'periodic with impacts')
     build.note(f'no period <= {settings.max_period} in {px.size} strobes (closest '
                f'{period_result.closest}, deviation {period_result.deviation:.3g} x tolerance)')
-    build.lyapunov, source = _lyapunov(xs, dt, px, t_strobe, settings)
+    return _aperiodic_verdict(build, xs, dt, px, t_strobe, settings)
+
+
+def _aperiodic_verdict(build: _Builder, xs: NDArray[np.float64], dt: float,
+                       px: NDArray[np.float64], t_strobe: float,
+                       settings: AnalysisSettings) -> Verdict:
+    """No period: the 0-1 test decides, the Lyapunov estimate supports it or breaks a tie."""
+    build.lyapunov, source = _lyapunov(build, xs, dt, px, t_strobe, settings)
     if build.lyapunov is not None:
         est = build.lyapunov
         build.note(f'Lyapunov {est.exponent:.3g} 1/s (R^2 {est.fit_quality:.2f}, divergence '
@@ -232,21 +256,24 @@ def _contact(xs: NDArray[np.float64], dt: float, t_mesh: float, chunk_stats: Seq
     return None
 
 
-def _lyapunov(xs: NDArray[np.float64], dt: float, px: NDArray[np.float64], t_strobe: float,
-              settings: AnalysisSettings) -> tuple[LyapunovEstimate | None, str]:
-    """From the deflection samples if they suffice, else from the strobe series."""
-    try:
-        if xs.size >= 64:
-            return flow_lyapunov(xs, dt, settings.lyapunov_dimension,
-                                 max_points=settings.lyapunov_points), 'deflection samples'
-    except AnalysisError:
-        pass
-    try:
-        if px.size >= 64:
-            return rosenstein(px, t_strobe, settings.lyapunov_strobe_dimension,
-                              max_points=settings.lyapunov_points), 'strobes'
-    except AnalysisError:
-        pass
+def _lyapunov(build: _Builder, xs: NDArray[np.float64], dt: float, px: NDArray[np.float64],
+              t_strobe: float, settings: AnalysisSettings) -> tuple[LyapunovEstimate | None, str]:
+    """The estimate and its source: from the deflection samples if they suffice, else from
+    the strobe series. A source whose estimate fails (too short for its embedding, say) is
+    noted in the evidence and the next one tried."""
+    sources = (
+        ('deflection samples', xs.size, lambda: flow_lyapunov(
+            xs, dt, settings.lyapunov_dimension, max_points=settings.lyapunov_points)),
+        ('strobes', px.size, lambda: rosenstein(
+            px, t_strobe, settings.lyapunov_strobe_dimension, max_points=settings.lyapunov_points)),
+    )
+    for source, size, estimate in sources:
+        if size < LYAPUNOV_MIN_SERIES:
+            continue
+        try:
+            return estimate(), source
+        except AnalysisError as error:
+            build.note(f'no Lyapunov estimate from the {source}: {error}')
     return None, ''
 
 
