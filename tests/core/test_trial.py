@@ -23,8 +23,8 @@ def test_a_rig_that_fails_again_says_where(monkeypatch):
             self.asked, self.time = (steps, decimation), 0.25
             return SimpleNamespace(status=3)
 
-    rigs = []
-    monkeypatch.setattr(trial, 'LappingRig', lambda params: rigs.append(Failing(params)) or rigs[-1])
+    rig = Failing(load_preset())
+    monkeypatch.setattr(trial, 'LappingRig', lambda params: rig)
     failure = trial.trial_failure(load_preset(), 12.0, 0.5, 1000)
     assert failure == trial.TrialFailure(time=0.25, status=3)
-    assert rigs[0].amplitude == 12.0 and rigs[0].asked == (1000, 1000)   # max_steps caps it
+    assert rig.amplitude == 12.0 and rig.asked == (1000, 1000)   # max_steps caps the steps
