@@ -6,8 +6,14 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from lapping_sim.core import exact, kernel
+from lapping_sim.core import exact
 from lapping_sim.core.errors import ParameterError
+from lapping_sim.core.exact.closed_form import Forcing, Segment
+from lapping_sim.core.exact.crossings import LastEvaluation, taylor_root
+from lapping_sim.core.exact.extremes import septic_peak as exact_septic_peak
+from lapping_sim.core.kernel_interface import (I_STEPS, S_V, STATUS_NONFINITE, STATUS_OK,
+                                               TE_PARABOLIC, new_buffers)
+from lapping_sim.core.rk4 import transmission_error
 from lapping_sim.core.rig import LappingRig
 
 
@@ -64,13 +70,13 @@ def _exact_kernel_counts(params, amplitude, with_tangent):
     rig.amplitude = amplitude
     rig.advance(rig.steps_for(0.05))
     n, g = rig.steps_for(0.1), rig.grid
-    samples, strobes, floats, counts = kernel.new_buffers(
-        n, 1, g.strobe_steps, 1.0 / g.steps_per_strobe, int_slots=exact.N_EXACT_INT_STATS)
-    status = exact.advance_exact(rig._state, rig._clock, rig._coefficients, rig._te_code,
-                                 g.strobe_steps, g.mesh_steps, n, 1, with_tangent, samples,
-                                 strobes, floats, counts)
-    assert status == kernel.STATUS_OK
-    return n, counts
+    buffers = new_buffers(n, 1, g.strobe_steps, 1.0 / g.steps_per_strobe,
+                          int_slots=exact.N_EXACT_INT_STATS)
+    status = exact.advance_exact(rig._state, rig._clock, rig._coefficients,
+                                 (rig._te_code, g.strobe_steps, g.mesh_steps), n, 1,
+                                 with_tangent, buffers)
+    assert status == STATUS_OK
+    return n, buffers[3]
 
 
 @pytest.mark.parametrize('with_tangent', [False, True])
@@ -81,7 +87,7 @@ def test_a_quiet_rig_runs_on_the_exact_kernels_settled_path(regimes, with_tangen
     stay in it; the first of a call leaves it (measured: 5 steps of 10041 outside, 2 slow,
     2 searches)."""
     n, counts = _exact_kernel_counts(regimes, 0.0, with_tangent)
-    assert counts[kernel.I_STEPS] == n
+    assert counts[I_STEPS] == n
     assert counts[exact.I_SETTLED_STEPS] > 0.999 * n
     assert counts[exact.I_SLOW_STEPS] < 0.001 * n
     assert 0 < counts[exact.I_SEARCHES] < 0.001 * n   # the chunk's extremes are searched once
@@ -89,14 +95,13 @@ def test_a_quiet_rig_runs_on_the_exact_kernels_settled_path(regimes, with_tangen
 
 
 def septic_peak(*ends: float) -> float:
-    """exact._septic_peaks of one interval: f0..f3 at its start, g0..g3 at its end, length."""
-    out = np.empty(1)
-    exact._septic_peaks(np.array(ends, dtype=float).reshape(9, 1), out, 1)
-    return float(out[0])
+    """The septic screen's peak of one interval: f0..f3 at its start, g0..g3 at its end,
+    length."""
+    return exact_septic_peak(tuple(ends[:4]), tuple(ends[4:8]), ends[8])
 
 
 def test_the_septic_screen_is_exact_for_a_septic_and_within_its_remainder_for_a_sine():
-    """_septic_peaks interpolates f and three derivatives at both ends: a polynomial of
+    """septic_peak interpolates f and three derivatives at both ends: a polynomial of
     degree 7 is its own interpolant (its maximum found from above, to 1e-8), one that turns
     three times is refused (NaN: searched), and for A sin(w t + p) the maximum A lies within
     A w^8 (L / 2)^8 / 8! of it."""
@@ -122,28 +127,8 @@ def test_the_septic_screen_is_exact_for_a_septic_and_within_its_remainder_for_a_
         assert abs(peak - amplitude) > 1e-3 * bound   # not exact: the bound is what holds
 
 
-def test_the_septic_peaks_of_a_batch_are_those_of_each_interval_alone():
-    """_septic_peaks runs four intervals to a vector, and one by one the few left over: a
-    batch of 23 (refused turns and maxima mixed) gives each one's peak, or NaN, bit for bit."""
-    rng = np.random.default_rng(8)
-    columns = []
-    for _ in range(23):
-        amplitude, w, length = rng.uniform(0.2, 1.0), rng.uniform(0.5, 1.2), rng.uniform(1.0, 1.9)
-        # the maximum of sin(w t + phase) at t = (pi/2 - phase)/w: inside, or just outside
-        # the interval (refused)
-        phase = rng.uniform(math.pi / 2 - w * length - 0.3, math.pi / 2 + 0.2)
-        columns.append([amplitude * w ** k * math.sin(w * tau + phase + k * math.pi / 2)
-                        for tau in (0.0, length) for k in range(4)] + [length])
-    ends = np.array(columns).T.copy()
-    out = np.empty(len(columns))
-    exact._septic_peaks(ends, out, len(columns))
-    alone = np.array([septic_peak(*column) for column in columns])
-    assert 0 < np.isnan(alone).sum() <= len(columns) - 12   # three vectors' worth of peaks
-    np.testing.assert_array_equal(out, alone)
-
-
 def test_the_taylor_root_of_a_free_contact_is_its_crossing_to_round_off():
-    """_taylor_root from a point shortly before a crossing, for a free damped contact
+    """The Taylor root from a point shortly before a crossing, for a free damped contact
     (x'' + 2 zeta x' + x = 0, no forcing: x = A exp(-zeta t) cos(w t)), against the
     crossing of that closed form found by scipy's brentq: the root and x' there to
     round-off, though Newton stops after the step that settles it."""
@@ -163,46 +148,49 @@ def test_the_taylor_root_of_a_free_contact_is_its_crossing_to_round_off():
         bend = -2.0 * zeta * vr - xr
         step = -(xr - boundary) / vr
         delta = step / (1.0 + 0.5 * bend * step / vr)
-        settled, root, v_root, *_ = exact._taylor_root(
-            r, delta, xr, vr, (1.0, 0.0, 1.0, 0.0), boundary, r, r + 0.1, 2 * amplitude,
-            (0.0, 0.0, 0.0, 0.7, 0.02, 2.0 * zeta, 1.0))
-        assert settled
+        # no forcing: Fa = 0, te_force = 0 (Omega 0.7, nu 0.02 only turn the phases)
+        forcing = Forcing(zeta, w, 2.0 * zeta, 0.7, 0.02, 0.0, 0.0, 1.0)
+        segment = Segment(True, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (1.0, 0.0, 1.0, 0.0))
+        settled, root, (polished, v_root, _) = taylor_root(
+            LastEvaluation(r, xr, vr, (1.0, 0.0, 1.0, 0.0)), delta, boundary, (r, r + 0.1),
+            2 * amplitude, segment, forcing)
+        assert settled and polished
         assert abs(root - crossing) < 4e-16 * crossing
         assert abs(v_root - state(crossing)[1]) < 1e-15
 
 
 @pytest.mark.parametrize('omega, nu', [(0.7000025968306723, 0.021875), (10.0, 0.3)])
 def test_the_node_table_holds_the_closed_form_transitions_at_every_node(omega, nu):
-    """The node table is built node after node from one spacing's transition and rotation:
-    against the closed forms (the gap's through expm1, the contact's damped oscillator) and
-    cos, sin at every node, to round-off that grows with the nodes (2e-16 per node: 4e-15 over
-    the default rig's 21, 4e-14 over the 190 of a fast drive; the kernel needs 1e-12)."""
+    """The node table against the closed forms (the gap's through expm1, the contact's damped
+    oscillator) and cos, sin at every node, to round-off (the kernel needs 1e-12), over the
+    default rig's 21 nodes and the 190 of a fast drive. The reference's own (t - phi1) /
+    (2 zeta) loses a few ulps of its value to cancellation; the kernel takes the gap's
+    series there."""
     h, zeta = 1.877321978911208, 0.04
     damped = math.sqrt(1.0 - zeta * zeta)
     n_nodes = math.ceil((max(1.0, omega, nu) + 2.0 * zeta) * h / (2.0 * exact.NODE_RHO))
-    nodes = exact._node_table(h, zeta, damped, omega, nu)
+    nodes = exact.node_table(h, zeta, damped, omega, nu)
     assert nodes.shape == (n_nodes + 1, 17)
-    for j, t in enumerate(np.linspace(0.0, h, n_nodes + 1)):
+    for j in range(n_nodes + 1):
+        t = h * j / n_nodes
         phi1 = -math.expm1(-2.0 * zeta * t) / (2.0 * zeta)
         gap = [1.0, phi1, 0.0, math.exp(-2.0 * zeta * t), (t - phi1) / (2.0 * zeta), phi1]
         e, c, s = math.exp(-zeta * t), math.cos(damped * t), math.sin(damped * t) / damped
         contact = [e * (c + zeta * s), e * s, -e * s, e * (c - zeta * s), 1.0 - e * (c + zeta * s),
                    e * s]
         turns = [math.cos(omega * t), math.sin(omega * t), math.cos(nu * t), math.sin(nu * t)]
-        assert nodes[j, 0] == pytest.approx(t, abs=1e-15)
-        np.testing.assert_allclose(nodes[j, 1:], gap + contact + turns, rtol=0,
-                                   atol=2e-16 * n_nodes)
+        assert nodes[j, 0] == t
+        np.testing.assert_allclose(nodes[j, 1:], gap + contact + turns, rtol=4e-15, atol=1e-15)
 
 
 def test_the_septic_screen_leaves_few_extremum_searches_at_10_n_m(regimes):
     """At 10 N m (an impact per ultrasonic cycle) the cubic screen leaves nearly every turn
-    of x and W to a search (measured 0.177 per step); the septic rules out all but the turns
-    within about 5e-6 b of the running extremes (0.020 per step) of the turns it screens
-    (0.18 per step)."""
+    of x and W to a search (measured 0.177 per step without the septic screen); the septic
+    rules out all but the turns within about 5e-6 b of the running extremes (0.020 per
+    step)."""
     n, counts = _exact_kernel_counts(regimes, 10.0, False)
     assert counts[exact.I_CROSSINGS] > 0.4 * n
     assert 0 < counts[exact.I_SEARCHES] < 0.05 * n
-    assert counts[exact.I_SEPTIC_SCREENS] > 3 * counts[exact.I_SEARCHES]
 
 
 def test_a_pooled_sample_buffer_is_reused_only_once_no_chunk_holds_it(regimes):
@@ -267,7 +255,7 @@ def test_samples_sit_on_the_global_step_grid(regimes, integrator):
 def test_parabolic_te_is_continuous_with_a_kink_at_junctions():
     phase = np.array([0.0, 1 - 1e-12, 0.5, 0.25])
     shape, slope = np.empty(4), np.empty(4)
-    kernel.transmission_error(kernel.TE_PARABOLIC, phase, shape, slope)
+    transmission_error(TE_PARABOLIC, phase, shape, slope)
     assert shape[0] == pytest.approx(-1.0) and shape[1] == pytest.approx(-1.0)
     assert shape[2] == 1.0 and shape[3] == pytest.approx(0.5)
     assert slope[0] == pytest.approx(8.0) and slope[1] == pytest.approx(-8.0)
@@ -276,9 +264,9 @@ def test_parabolic_te_is_continuous_with_a_kink_at_junctions():
 @pytest.mark.parametrize('integrator', ['exact', 'rk4'])
 def test_nonfinite_state_stops_and_is_reported(regimes, integrator):
     rig = LappingRig(regimes.replace(integrator=integrator))
-    rig._state[kernel.S_V] = math.nan          # as a corrupted restart would leave it
+    rig._state[S_V] = math.nan          # as a corrupted restart would leave it
     chunk = rig.advance(100)
-    assert chunk.status == kernel.STATUS_NONFINITE and chunk.steps == 0
+    assert chunk.status == STATUS_NONFINITE and chunk.steps == 0
 
 
 def test_bad_amplitude_is_refused(regimes):

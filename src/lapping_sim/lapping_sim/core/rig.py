@@ -10,16 +10,17 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import exact, kernel
-from .errors import IntegrationError, ParameterError
-from .params import DEFAULT_PUBLISH_SAMPLE_RATE, Derived, RigParameters, derive
+from lapping_sim.core import exact, rk4
+from lapping_sim.core.kernel_interface import (C_EPS, C_FA, C_FM, C_MESH_CYCLES, C_NU, C_OMEGA, C_STEP, C_STROBE_CYCLES, C_ULTRASONIC_CYCLES, C_WN, C_ZETA, F_MAX_X, F_MIN_X, F_PEAK, F_SUM_SQUARES, I_BACK_IMPACTS, I_DRIVE_IMPACTS, I_SAMPLES, I_STEPS, I_STROBES, K_REGION, K_STEP, N_CLOCK, N_COEFFICIENTS, N_INT_STATS, N_STATE, SAMPLE_ROWS, STATUS_BAD_ARGUMENT, S_LOG_GROWTH, S_TANGENT_U, S_TANGENT_V, S_U, S_V, TE_NONE, TE_PARABOLIC, TE_SINE, new_buffers, region_of)
+from lapping_sim.core.errors import IntegrationError, ParameterError
+from lapping_sim.core.params import DEFAULT_PUBLISH_SAMPLE_RATE, Derived, RigParameters, derive
 
 # Sample buffers up to this size are reused once no chunk holds a view of them: a fresh
 # buffer costs the kernel a page fault per 4 kB written (about 40 % of an exact step at 0 N m).
 POOLED_SAMPLE_BYTES = 64 * 2**20
 POOL_SIZE = 2
 
-TE_CODES = {'none': kernel.TE_NONE, 'sine': kernel.TE_SINE, 'parabolic': kernel.TE_PARABOLIC}
+TE_CODES = {'none': TE_NONE, 'sine': TE_SINE, 'parabolic': TE_PARABOLIC}
 
 
 @dataclass(frozen=True)
@@ -150,21 +151,21 @@ class LappingRig:
                 d.frequency_ratio == 1.0 or (params.te_kind == 'sine' and d.mesh_frequency_ratio == 1.0)):
             raise ParameterError('damping_ratio', 0.0, 'an undamped rig forced at its natural '
                                  'frequency has no steady state; the exact integrator needs zeta > 0')
-        self._coefficients = np.zeros(kernel.N_COEFFICIENTS)
-        self._coefficients[kernel.C_STEP] = self.grid.step
-        self._coefficients[kernel.C_OMEGA] = d.frequency_ratio
-        self._coefficients[kernel.C_NU] = d.mesh_frequency_ratio
-        self._coefficients[kernel.C_FM] = d.mean_force
-        self._coefficients[kernel.C_ZETA] = params.damping_ratio
-        self._coefficients[kernel.C_EPS] = d.te_ratio
-        self._coefficients[kernel.C_WN] = d.natural_angular_frequency
-        self._coefficients[kernel.C_ULTRASONIC_CYCLES] = params.ultrasonic_frequency * self.grid.step_seconds
-        self._coefficients[kernel.C_MESH_CYCLES] = params.mesh_frequency * self.grid.step_seconds
-        self._coefficients[kernel.C_STROBE_CYCLES] = 1.0 / self.grid.steps_per_strobe
+        self._coefficients = np.zeros(N_COEFFICIENTS)
+        self._coefficients[C_STEP] = self.grid.step
+        self._coefficients[C_OMEGA] = d.frequency_ratio
+        self._coefficients[C_NU] = d.mesh_frequency_ratio
+        self._coefficients[C_FM] = d.mean_force
+        self._coefficients[C_ZETA] = params.damping_ratio
+        self._coefficients[C_EPS] = d.te_ratio
+        self._coefficients[C_WN] = d.natural_angular_frequency
+        self._coefficients[C_ULTRASONIC_CYCLES] = params.ultrasonic_frequency * self.grid.step_seconds
+        self._coefficients[C_MESH_CYCLES] = params.mesh_frequency * self.grid.step_seconds
+        self._coefficients[C_STROBE_CYCLES] = 1.0 / self.grid.steps_per_strobe
         self.sample_rate = sample_rate
-        self._state = np.zeros(kernel.N_STATE)
+        self._state = np.zeros(N_STATE)
         self._sample_pool: list[np.ndarray] = []
-        self._clock = np.zeros(kernel.N_CLOCK, dtype=np.int64)
+        self._clock = np.zeros(N_CLOCK, dtype=np.int64)
         self.amplitude = params.ultrasonic_amplitude
         self.reset()
 
@@ -181,7 +182,7 @@ class LappingRig:
 
     @property
     def steps(self) -> int:
-        return int(self._clock[kernel.K_STEP])
+        return int(self._clock[K_STEP])
 
     @property
     def time(self) -> float:
@@ -207,19 +208,19 @@ class LappingRig:
     def state(self) -> tuple[float, float]:
         """Current (x, x')."""
         if self._exact:     # the exact kernel carries x, x' themselves
-            return float(self._state[kernel.S_U]), float(self._state[kernel.S_V])
+            return float(self._state[S_U]), float(self._state[S_V])
         e, de = self._te_at(self.steps)
-        return self._state[kernel.S_U] - e, self._state[kernel.S_V] - de
+        return self._state[S_U] - e, self._state[S_V] - de
 
     def set_state(self, x: float, x_dot: float, step: int | None = None) -> None:
         """Put the rig at (x, x'), at the given step index (default: keep the clock)."""
         if not (math.isfinite(x) and math.isfinite(x_dot)):
             raise ParameterError('initial state', (x, x_dot), 'must be finite')
         if step is not None:
-            self._clock[kernel.K_STEP] = step
+            self._clock[K_STEP] = step
         e, de = (0.0, 0.0) if self._exact else self._te_at(self.steps)
         self._state[:] = (x + e, x_dot + de, 1 / math.sqrt(2), 1 / math.sqrt(2), 0.0)
-        self._clock[kernel.K_REGION] = kernel.region_of(x)
+        self._clock[K_REGION] = region_of(x)
 
     def rebuilt(self, params: RigParameters, sample_rate: float | None = None) -> LappingRig:
         """A rig of new parameters at this one's physical state (delta, d delta/dt), its time
@@ -237,7 +238,7 @@ class LappingRig:
         """eps = e/b and eps' = d eps / dtau at a step index of the RK4 grid."""
         phase = np.array([(step % self.grid.mesh_steps) / self.grid.mesh_steps])
         shape, slope = np.empty(1), np.empty(1)
-        kernel.transmission_error(self._te_code, phase, shape, slope)
+        rk4.transmission_error(self._te_code, phase, shape, slope)
         eps, nu = self.derived.te_ratio, self.derived.mesh_frequency_ratio
         return eps * shape[0], eps * slope[0] * nu / (2 * math.pi)
 
@@ -245,29 +246,24 @@ class LappingRig:
         """Integrate n_steps at the current amplitude, keeping every decimation-th step."""
         if n_steps < 0 or decimation < 1:
             raise ParameterError('n_steps/decimation', (n_steps, decimation), 'must be >= 0 and >= 1')
-        self._coefficients[kernel.C_FA] = self.amplitude * self.derived.ultrasonic_force_per_torque
+        self._coefficients[C_FA] = self.amplitude * self.derived.ultrasonic_force_per_torque
         g = self.grid
-        samples, strobes, float_stats, int_stats = kernel.new_buffers(
+        samples, strobes, float_stats, int_stats = new_buffers(
             n_steps, decimation, g.strobe_steps, 1.0 / g.steps_per_strobe,
             samples=self._free_sample_buffer(n_steps // decimation + 1),
-            int_slots=exact.N_EXACT_INT_STATS if self._exact else kernel.N_INT_STATS)
+            int_slots=exact.N_EXACT_INT_STATS if self._exact else N_INT_STATS)
         first_step = self.steps
         growth_before = self._log_growth() if lyapunov else 0.0
-        if self._exact:
-            status = exact.advance_exact(self._state, self._clock, self._coefficients,
-                                         self._te_code, g.strobe_steps, g.mesh_steps, n_steps,
-                                         decimation, lyapunov, samples, strobes, float_stats,
-                                         int_stats)
-        else:
-            status = kernel.advance(self._state, self._clock, self._coefficients, self._te_code,
-                                    g.strobe_steps, g.mesh_steps, n_steps, decimation, lyapunov,
-                                    samples, strobes, float_stats, int_stats)
-        if status == kernel.STATUS_BAD_ARGUMENT:
+        advance = exact.advance_exact if self._exact else rk4.advance
+        status = advance(self._state, self._clock, self._coefficients,
+                         (self._te_code, g.strobe_steps, g.mesh_steps), n_steps, decimation,
+                         lyapunov, (samples, strobes, float_stats, int_stats))
+        if status == STATUS_BAD_ARGUMENT:
             raise IntegrationError(f'kernel refused its arguments (n_steps={n_steps}, '
                                    f'decimation={decimation})')
         counts, floats = int_stats.tolist(), float_stats.tolist()   # Python numbers, at once
-        done = counts[kernel.I_STEPS]
-        n_samples, n_strobes = counts[kernel.I_SAMPLES], counts[kernel.I_STROBES]
+        done = counts[I_STEPS]
+        n_samples, n_strobes = counts[I_SAMPLES], counts[I_STROBES]
         elapsed = done * self.grid.step_seconds
         lyap = ((self._log_growth() - growth_before) / elapsed
                 if lyapunov and elapsed > 0 else math.nan)
@@ -281,33 +277,33 @@ class LappingRig:
             rate_scale=b * self.derived.natural_angular_frequency, force_scale=scale,
             strobe_time=strobes[0, :n_strobes], strobe_x=strobes[1, :n_strobes],
             strobe_x_dot=strobes[2, :n_strobes],
-            peak_force=floats[kernel.F_PEAK] * scale,
-            rms_force=math.sqrt(floats[kernel.F_SUM_SQUARES] / done) * scale if done else 0.0,
-            min_deflection=floats[kernel.F_MIN_X] * b if done else math.nan,
-            max_deflection=floats[kernel.F_MAX_X] * b if done else math.nan,
-            drive_side_impacts=counts[kernel.I_DRIVE_IMPACTS],
-            back_side_impacts=counts[kernel.I_BACK_IMPACTS],
+            peak_force=floats[F_PEAK] * scale,
+            rms_force=math.sqrt(floats[F_SUM_SQUARES] / done) * scale if done else 0.0,
+            min_deflection=floats[F_MIN_X] * b if done else math.nan,
+            max_deflection=floats[F_MAX_X] * b if done else math.nan,
+            drive_side_impacts=counts[I_DRIVE_IMPACTS],
+            back_side_impacts=counts[I_BACK_IMPACTS],
             lyapunov_exponent=lyap, status=int(status),
             evaluations=counts[exact.I_EVALUATIONS] if self._exact else 0)
 
     def _free_sample_buffer(self, columns: int) -> np.ndarray | None:
         """A pooled sample buffer of at least columns no chunk still holds, if the size
         is poolable; the pool keeps the POOL_SIZE most recently made."""
-        if columns * kernel.SAMPLE_ROWS * 8 > POOLED_SAMPLE_BYTES:
+        if columns * SAMPLE_ROWS * 8 > POOLED_SAMPLE_BYTES:
             return None
         for buffer in self._sample_pool:
             # referenced by the pool, this loop and getrefcount's argument only: no view lives
             if buffer.shape[1] >= columns and sys.getrefcount(buffer) <= 3:
                 return buffer
-        buffer = np.empty((kernel.SAMPLE_ROWS, columns))
+        buffer = np.empty((SAMPLE_ROWS, columns))
         if len(self._sample_pool) >= POOL_SIZE:
             self._sample_pool.pop(0)
         self._sample_pool.append(buffer)
         return buffer
 
     def _log_growth(self) -> float:
-        tangent = math.hypot(self._state[kernel.S_TANGENT_U], self._state[kernel.S_TANGENT_V])
-        return self._state[kernel.S_LOG_GROWTH] + math.log(tangent)
+        tangent = math.hypot(self._state[S_TANGENT_U], self._state[S_TANGENT_V])
+        return self._state[S_LOG_GROWTH] + math.log(tangent)
 
     def copy(self) -> LappingRig:
         """An independent rig at this one's state: advancing either leaves the other as it is
