@@ -141,7 +141,7 @@ class LappingRig:
         """sample_rate, Hz: the finest sample rate the exact step grid must serve."""
         if not (math.isfinite(sample_rate) and sample_rate > 0):
             raise ParameterError('sample_rate', sample_rate, 'must be finite and > 0 Hz')
-        self.params = params
+        self._params = params
         self.derived = derive(params)
         self.grid = step_grid(params, self.derived, sample_rate)
         self._te_code = TE_CODES[params.te_kind]
@@ -170,15 +170,21 @@ class LappingRig:
         self.reset()
 
     @property
+    def params(self) -> RigParameters:
+        """The rig's parameters; their ultrasonic_amplitude is the T_a in force (amplitude)."""
+        return self._params
+
+    @property
     def amplitude(self) -> float:
-        """T_a, N m; a change takes effect at the next chunk."""
-        return self._amplitude
+        """T_a, N m; a change takes effect at the next chunk and shows in params."""
+        return self._params.ultrasonic_amplitude
 
     @amplitude.setter
     def amplitude(self, torque: float) -> None:
         if not (math.isfinite(torque) and torque >= 0.0):
             raise ParameterError('ultrasonic_amplitude', torque, 'must be finite and >= 0 N m')
-        self._amplitude = float(torque)
+        if float(torque) != self._params.ultrasonic_amplitude:
+            self._params = self._params.replace(ultrasonic_amplitude=float(torque))
 
     @property
     def steps(self) -> int:
