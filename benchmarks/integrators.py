@@ -1,19 +1,34 @@
-"""Kernel speed, measured side by side in one run: the exact and RK4 integrators, and
-scipy's RK45 on the same equation."""
+"""The exact and RK4 integrators side by side in one run, and the RK4 kernel against
+scipy's RK45 on the same equation:
+
+    python benchmarks/integrators.py [--amplitude 10] [--rounds 7] [--preset paper-regimes]
+
+Each round times, in turn: the RK4 kernel alone (ns per step, no samples), scipy RK45 on
+the same displacement-form equation (ns per step), and both integrators keeping samples
+at the default 100 kHz, each advancing in 0.1 s chunks dropped as they come (as the
+simulator node does at 10x real time). The speed-up is the median of the rounds' own
+ratios, each from two runs a moment apart, so that a machine whose speed drifts between
+rounds moves it less. The last line is machine-readable key=value pairs with the
+1-minute load average before and after.
+"""
 
 from __future__ import annotations
 
+import argparse
 import math
-import os
 import statistics
+import sys
 import time
 from typing import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .params import DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters
-from .rig import LappingRig
+from lapping_sim.core.params import DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters
+from lapping_sim.core.presets import DEFAULT_PRESET, load_preset, preset_names
+from lapping_sim.core.rig import LappingRig
+
+from common import load_fields, machine_load
 
 
 def _timed_rig(params: RigParameters, amplitude: float) -> LappingRig:
@@ -21,12 +36,6 @@ def _timed_rig(params: RigParameters, amplitude: float) -> LappingRig:
     rig.amplitude = amplitude
     rig.advance(rig.steps_for(0.01))   # compiled and past the first impacts
     return rig
-
-
-def machine_load() -> float:
-    """The 1-minute load average, the first figure `uptime` prints: on a shared machine a
-    speed means little without the load it was measured under."""
-    return os.getloadavg()[0]
 
 
 # The simulator node at 10x real time advances 0.1 s per 10 ms chunk period.
@@ -77,14 +86,8 @@ def scipy_ns_per_step(params: RigParameters, amplitude: float, seconds: float) -
 
 def run(params: RigParameters, amplitude: float = 10.0, rounds: int = 7,
         write: Callable[[str], None] = print, seconds: float = 0.5) -> dict[str, float]:
-    """Alternate the methods round by round (the machine is noisy) and report medians.
-
-    rk4 and exact: simulated s per wall s with samples kept at the default publishing
-    rate (100 kHz), in 0.1 s chunks; the RK4 ns per step (no samples) against scipy RK45.
-    The speed-up is the median of the rounds' own ratios, each taken from two runs a
-    moment apart, so that a machine whose speed drifts between rounds moves it less. The
-    1-minute load average before and after goes with them.
-    """
+    """Alternate the methods round by round (the machine is noisy) and report medians
+    (see the module doc)."""
     load_before = machine_load()
     rk4_params, exact_params = params.replace(integrator='rk4'), params.replace(integrator='exact')
     rk4_steps = max(1, round(seconds / LappingRig(rk4_params).grid.step_seconds / 5))
@@ -103,4 +106,31 @@ def run(params: RigParameters, amplitude: float = 10.0, rounds: int = 7,
             'ratio': scipy_ns / kernel_ns, 'sim_seconds_per_wall_second': rk4,
             'exact_sim_seconds_per_wall_second': exact,
             'speedup': statistics.median(e / r for e, r in zip(exact_runs, rk4_runs)),
-            'load_before': load_before, 'load_after': machine_load()}
+            'load_before': load_before}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog='python benchmarks/integrators.py', description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--preset', default=DEFAULT_PRESET, choices=preset_names())
+    parser.add_argument('--amplitude', type=float, default=10.0,
+                        help='T_a, N m (default 10: impacting)')
+    parser.add_argument('--rounds', type=int, default=7,
+                        help='alternating rounds (default 7); the speed-up is the median of their '
+                             'ratios')
+    args = parser.parse_args(argv)
+    figures = run(load_preset(args.preset), args.amplitude, args.rounds,
+                  lambda line: print(line, file=sys.stderr, flush=True))
+    print(f'T_a={args.amplitude:g} N m ({args.preset}), samples at 100 kHz: rk4 '
+          f'{figures["sim_seconds_per_wall_second"]:.2f}, exact '
+          f'{figures["exact_sim_seconds_per_wall_second"]:.2f} simulated s per wall s, speedup '
+          f'{figures["speedup"]:.1f}x (median of the rounds\' ratios); rk4 kernel '
+          f'{figures["kernel_ns_per_step"]:.1f} ns/step against scipy RK45 '
+          f'{figures["scipy_ns_per_step"]:.0f} ns/step, ratio {figures["ratio"]:.0f}')
+    print(' '.join(f'{k}={v:.4g}' for k, v in figures.items() if k != 'load_before') + ' '
+          + load_fields(figures['load_before']))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
