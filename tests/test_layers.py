@@ -37,9 +37,6 @@ ROS_PACKAGES = {'rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_srvs',
 ROS_PREFIXES = ('rosidl', 'launch', 'rmw')
 ROS_SUFFIXES = ('_msgs',)
 
-# The two kernels are being split into named phases (issue 26, part 2); until then their
-# functions are exempt from the size rule, not from the layers.
-SIZE_EXEMPT = {'lapping_sim/core/exact.py', 'lapping_sim/core/kernel.py'}
 MAX_FUNCTION_LINES = 100
 MAX_PARAMETERS = 12
 
@@ -149,8 +146,6 @@ def test_a_planted_import_against_the_layers_is_reported_alone(tmp_path, case):
 def test_no_function_is_over_100_lines_or_takes_over_12_parameters():
     found = []
     for path in sorted((SOURCE / 'lapping_sim').rglob('*.py')):
-        if path.relative_to(SOURCE).as_posix() in SIZE_EXEMPT:
-            continue
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 a = node.args

@@ -1,7 +1,5 @@
 """The lapping-sim command, run as an installed executable."""
 
-import re
-import statistics
 import subprocess
 import sys
 
@@ -52,26 +50,8 @@ def test_bad_input_is_a_clear_error(args, words):
 
 
 def test_every_subcommand_has_help():
-    for sub in ([], ['simulate'], ['demo'], ['bench']):
+    for sub in ([], ['simulate'], ['demo'], ['sweep'], ['map']):
         assert 'usage: lapping-sim' in lapping_sim(*sub, '--help').stdout
-
-
-def test_bench_ends_with_a_machine_readable_line():
-    result = lapping_sim('bench', '--rounds', '3')
-    figures = dict(item.split('=') for item in result.stdout.strip().splitlines()[-1].split())
-    assert set(figures) == {'kernel_ns_per_step', 'scipy_ns_per_step', 'ratio',
-                            'sim_seconds_per_wall_second', 'exact_sim_seconds_per_wall_second',
-                            'speedup', 'load_before', 'load_after'}
-    assert float(figures['ratio']) == pytest.approx(
-        float(figures['scipy_ns_per_step']) / float(figures['kernel_ns_per_step']), rel=1e-3)
-    # the speed-up is the median of the rounds' ratios, the speeds the medians of the rounds'
-    rounds = [tuple(map(float, m)) for m in re.findall(
-        r'round \d/3: rk4 ([\d.]+) and exact ([\d.]+)', result.stderr)]
-    assert len(rounds) == 3
-    assert float(figures['speedup']) == pytest.approx(
-        statistics.median(exact / rk4 for rk4, exact in rounds), rel=5e-3)
-    assert float(figures['sim_seconds_per_wall_second']) == pytest.approx(
-        statistics.median(rk4 for rk4, _ in rounds), rel=5e-3)
 
 
 def test_sweep_writes_diagram_and_data_with_regimes_from_the_data(tmp_path):

@@ -1,4 +1,4 @@
-"""lapping-sim: the rig's physics offline (simulate, the default scenario, benchmark)."""
+"""lapping-sim: the rig's physics offline (simulate, the default scenario, sweeps and maps)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 
 from lapping_sim.cli.command import run_command
-from lapping_sim.core import bench
 from lapping_sim.core.errors import ParameterError, PresetError
 from lapping_sim.core.params import parameter_info
 from lapping_sim.core.presets import DEFAULT_PRESET, load_parameter_file, load_preset, preset_names
@@ -67,19 +66,6 @@ def cmd_demo(args: argparse.Namespace) -> int:
                          title=f'{args.preset}: the route to chaos as T_a rises')
         print(f'plots: {path}')
     return 0 if all(r.status == 0 for r in runs) else 3
-
-
-def cmd_bench(args: argparse.Namespace) -> int:
-    figures = bench.run(load_preset(args.preset), args.amplitude, args.rounds, _log)
-    print(f'T_a={args.amplitude:g} N m ({args.preset}), samples at 100 kHz: rk4 '
-          f'{figures["sim_seconds_per_wall_second"]:.2f}, exact '
-          f'{figures["exact_sim_seconds_per_wall_second"]:.2f} simulated s per wall s, '
-          f'speedup {figures["speedup"]:.1f}x (median of the rounds\' ratios); rk4 kernel '
-          f'{figures["kernel_ns_per_step"]:.1f} ns/step against scipy RK45 '
-          f'{figures["scipy_ns_per_step"]:.0f} ns/step, ratio {figures["ratio"]:.0f}; load '
-          f'{figures["load_before"]:.2f} before, {figures["load_after"]:.2f} after')
-    print(' '.join(f'{k}={v:.4g}' for k, v in figures.items()))
-    return 0
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -231,14 +217,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--out', default='map', help='output directory (default ./map)')
     _engine_options(p)
     p.set_defaults(func=cmd_map)
-    p = sub.add_parser('bench', help='exact against RK4 integrator (and scipy RK45), side by side',
-                       description='Measure the exact and RK4 integrators, and the RK4 kernel '
-                                   'against scipy solve_ivp RK45, alternating in one run.')
-    p.add_argument('--preset', default=DEFAULT_PRESET, choices=preset_names())
-    p.add_argument('--amplitude', type=float, default=10.0, help='T_a, N m (default 10: impacting)')
-    p.add_argument('--rounds', type=int, default=7,
-                   help='alternating rounds (default 7); the speed-up is the median of their ratios')
-    p.set_defaults(func=cmd_bench)
     return parser
 
 
