@@ -15,20 +15,19 @@ rounds moves it less. The last line is machine-readable key=value pairs with the
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 import math
 import statistics
 import sys
 import time
-from typing import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from common import load_fields, machine_load
 from lapping_sim.core.params import DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters
 from lapping_sim.core.presets import DEFAULT_PRESET, load_preset, preset_names
 from lapping_sim.core.rig import LappingRig
-
-from common import load_fields, machine_load
 
 
 def _timed_rig(params: RigParameters, amplitude: float) -> LappingRig:

@@ -19,16 +19,16 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import io
 import json
 import os
+from pathlib import Path
 import shutil
 import statistics
 import subprocess
 import sys
 import tarfile
-import io
 import time
-from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 PACKAGE = 'src/lapping_sim/lapping_sim'
@@ -156,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.worker:
         worker()
         return 0
-    from common import load_fields, machine_load   # not in a worker: REV may predate it
+    from common import load_fields, machine_load  # not in a worker: REV may predate it
 
     tree = revision_tree(args.rev, args.patch)
     sides = [Side('A', tree, tree / 'numba_cache'),
@@ -169,13 +169,15 @@ def main(argv: list[str] | None = None) -> int:
             load = machine_load()
             for side in sides:
                 side.ask(do='settle', amplitude=amplitude)
-                side.ask(do='round', seconds=args.chunk, chunk=args.chunk, digest=False)   # compiled, warm
+                # compiled and warm before the rounds
+                side.ask(do='round', seconds=args.chunk, chunk=args.chunk, digest=False)
             rates: dict[str, list[float]] = {'A': [], 'B': []}
             digests = {}
             for i in range(args.rounds):
                 order = sides if i % 2 == 0 else sides[::-1]
                 for side in order:
-                    reply = side.ask(do='round', seconds=args.seconds, chunk=args.chunk, digest=i == 0)
+                    reply = side.ask(do='round', seconds=args.seconds, chunk=args.chunk,
+                                     digest=i == 0)
                     rates[side.name].append(reply['rate'])
                     digests.setdefault(side.name, reply['digest'])
             ratio = statistics.median(b / a for a, b in zip(rates['A'], rates['B']))

@@ -16,10 +16,9 @@ import statistics
 import sys
 import time
 
+from common import load_fields, machine_load
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
-
-from common import load_fields, machine_load
 
 ROUND_SECONDS = 0.5   # simulated s a round
 

@@ -1,11 +1,11 @@
 """The kernel's benchmarks run as their heads say and print figures that hold together
 (their speeds are measured, never asserted)."""
 
+from pathlib import Path
 import re
 import statistics
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 

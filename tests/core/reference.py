@@ -35,24 +35,28 @@ def _segmented(rhs, y0, t_end, deflection, b, junctions, atol):
     """Integrate with restarts at backlash crossings and at TE junctions."""
     t, y, side = 0.0, np.asarray(y0, float), side_of(deflection(0.0, y0), b)
     pieces, impacts = [], {1: 0, -1: 0}
+
+    def boundary_event(boundary, direction):
+        """A terminal event where the deflection reaches boundary * b, in direction."""
+        def event(tt, yy, *_):   # solve_ivp passes the rhs's args to events too
+            return deflection(tt, yy) - boundary * b
+        event.terminal, event.direction = True, direction
+        return event
+
     for stop in [j for j in junctions if 0 < j < t_end] + [t_end]:
         while t < stop:
             # Only the exits of the current side, with their direction, so that a
             # restart sitting on a boundary does not fire again at once.
             exits = [(1, 1), (-1, -1)] if side == 0 else [(side, -side)]
-            events = []
-            for boundary, direction in exits:
-                event = (lambda tt, yy, s=boundary: deflection(tt, yy) - s * b)
-                event.terminal, event.direction = True, direction
-                events.append(event)
-            sol = solve_ivp(lambda tt, yy: rhs(tt, yy, side), (t, stop), y, method='DOP853',
+            events = [boundary_event(boundary, direction) for boundary, direction in exits]
+            sol = solve_ivp(rhs, (t, stop), y, args=(side,), method='DOP853',
                             rtol=RTOL, atol=atol, events=events, dense_output=True)
             if sol.status == 1:
                 # the state at an event comes from the dense interpolant (less accurate
                 # than a step's end): integrate to the event time again, without events
                 fired = next(i for i, times in enumerate(sol.t_events) if len(times))
-                sol = solve_ivp(lambda tt, yy: rhs(tt, yy, side), (t, sol.t[-1]), y,
-                                method='DOP853', rtol=RTOL, atol=atol, dense_output=True)
+                sol = solve_ivp(rhs, (t, sol.t[-1]), y, args=(side,), method='DOP853',
+                                rtol=RTOL, atol=atol, dense_output=True)
                 side = exits[fired][0] if side == 0 else 0
                 if side:
                     impacts[side] += 1

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.stats import ks_2samp
 
-import reference as ref
 from lapping_sim.core.rig import LappingRig
+import reference as ref
 
 TE_CASES = [('none', 0.0), ('sine', 2.5e-6), ('parabolic', 10e-6)]
 

@@ -45,7 +45,8 @@ def test_the_summary_of_a_run_that_stopped_at_once_says_so():
                                      ['demo', '--duration', '0.01']])
 def test_offline_commands_exit_non_zero_with_the_reason(command):
     result = subprocess.run([find_executable('lapping_sim', 'lapping-sim'), *command,
-                             '--set', 'backlash=1e-300'], text=True, capture_output=True, timeout=120)
+                             '--set', 'backlash=1e-300'], text=True, capture_output=True,
+                            timeout=120)
     assert result.returncode == 2, result.stdout + result.stderr
     assert "'backlash' = 1e-300" in result.stderr and 'not well scaled' in result.stderr
     assert 'Traceback' not in result.stderr

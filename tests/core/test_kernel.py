@@ -11,10 +11,16 @@ from lapping_sim.core.errors import ParameterError
 from lapping_sim.core.exact.closed_form import Forcing, Segment
 from lapping_sim.core.exact.crossings import LastEvaluation, taylor_root
 from lapping_sim.core.exact.extremes import septic_peak as exact_septic_peak
-from lapping_sim.core.kernel_interface import (I_STEPS, S_V, STATUS_NONFINITE, STATUS_OK,
-                                               TE_PARABOLIC, new_buffers)
-from lapping_sim.core.rk4 import transmission_error
+from lapping_sim.core.kernel_interface import (
+    I_STEPS,
+    S_V,
+    STATUS_NONFINITE,
+    STATUS_OK,
+    TE_PARABOLIC,
+    new_buffers,
+)
 from lapping_sim.core.rig import LappingRig
+from lapping_sim.core.rk4 import transmission_error
 
 
 def run_in_chunks(params, amplitude, sizes, decimation=7, lyapunov=True):
@@ -42,7 +48,8 @@ def test_chunking_never_changes_the_trajectory(regimes, amplitude, changes, inte
     settled contact (0 N m: the exact kernel's runs of whole steps cut by chunks), with
     and without the tangent (the settled runs have a loop for each)."""
     params = regimes.replace(integrator=integrator, **changes)
-    scale = 1 if integrator == 'rk4' else 15      # the exact step is 30 RK4 steps: keep the counts of strobes
+    # the exact step is 30 RK4 steps: keep the counts of strobes
+    scale = 1 if integrator == 'rk4' else 15
     sizes = [max(1, n // scale) for n in CHUNK_SIZES]
     total = sum(sizes) + 5000 // scale
     one_rig, whole, (single,) = run_in_chunks(params, amplitude, [total], 1, lyapunov)
@@ -57,7 +64,8 @@ def test_chunking_never_changes_the_trajectory(regimes, amplitude, changes, inte
     assert sum(c.drive_side_impacts for c in chunks) == single.drive_side_impacts
     assert sum(c.back_side_impacts for c in chunks) == single.back_side_impacts
     # each chunk's peak is exact to the kernel's tolerance (RK4's: its step ends, exactly)
-    tolerance = exact.EXTREME_TOLERANCE * one_rig.derived.force_scale if integrator == 'exact' else 0
+    tolerance = (exact.EXTREME_TOLERANCE * one_rig.derived.force_scale if integrator == 'exact'
+                 else 0)
     assert max(c.peak_force for c in chunks) == pytest.approx(single.peak_force, rel=0,
                                                               abs=tolerance)
     assert len(pieces['strobe_x']) >= 3

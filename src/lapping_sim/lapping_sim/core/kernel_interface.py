@@ -16,13 +16,13 @@ multiple of steps_per_strobe, so cutting a run into chunks never changes what is
 
 from __future__ import annotations
 
-import math
 from collections import namedtuple
+import math
 
-import numpy as np
 from numba import njit
 from numba.core import cgutils
 from numba.extending import intrinsic
+import numpy as np
 
 # Status codes a kernel returns.
 STATUS_OK = 0

@@ -3,16 +3,55 @@
 from __future__ import annotations
 
 import copy
+from dataclasses import dataclass
 import math
 import sys
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
 from lapping_sim.core import exact, rk4
-from lapping_sim.core.kernel_interface import (C_EPS, C_FA, C_FM, C_MESH_CYCLES, C_NU, C_OMEGA, C_STEP, C_STROBE_CYCLES, C_ULTRASONIC_CYCLES, C_WN, C_ZETA, F_MAX_X, F_MIN_X, F_PEAK, F_SUM_SQUARES, I_BACK_IMPACTS, I_DRIVE_IMPACTS, I_SAMPLES, I_STEPS, I_STROBES, K_REGION, K_STEP, N_CLOCK, N_COEFFICIENTS, N_INT_STATS, N_STATE, SAMPLE_ROWS, STATUS_BAD_ARGUMENT, S_LOG_GROWTH, S_TANGENT_U, S_TANGENT_V, S_U, S_V, TE_NONE, TE_PARABOLIC, TE_SINE, new_buffers, region_of)
 from lapping_sim.core.errors import IntegrationError, ParameterError
+from lapping_sim.core.kernel_interface import (
+    C_EPS,
+    C_FA,
+    C_FM,
+    C_MESH_CYCLES,
+    C_NU,
+    C_OMEGA,
+    C_STEP,
+    C_STROBE_CYCLES,
+    C_ULTRASONIC_CYCLES,
+    C_WN,
+    C_ZETA,
+    F_MAX_X,
+    F_MIN_X,
+    F_PEAK,
+    F_SUM_SQUARES,
+    I_BACK_IMPACTS,
+    I_DRIVE_IMPACTS,
+    I_SAMPLES,
+    I_STEPS,
+    I_STROBES,
+    K_REGION,
+    K_STEP,
+    N_CLOCK,
+    N_COEFFICIENTS,
+    N_INT_STATS,
+    N_STATE,
+    S_LOG_GROWTH,
+    S_TANGENT_U,
+    S_TANGENT_V,
+    S_U,
+    S_V,
+    SAMPLE_ROWS,
+    STATUS_BAD_ARGUMENT,
+    TE_NONE,
+    TE_PARABOLIC,
+    TE_SINE,
+    new_buffers,
+    region_of,
+)
 from lapping_sim.core.params import DEFAULT_PUBLISH_SAMPLE_RATE, Derived, RigParameters, derive
 
 # Sample buffers up to this size are reused once no chunk holds a view of them: a fresh
@@ -53,6 +92,8 @@ def step_grid(p: RigParameters, d: Derived,
     """
     w_n = d.natural_angular_frequency
     mesh_period = 1.0 / p.mesh_frequency
+    steps_per_mesh: float
+    per_strobe: float
     if p.integrator == 'rk4':
         shortest = min(2 * math.pi / d.frequency_ratio, 2 * math.pi / d.mesh_frequency_ratio,
                        2 * math.pi)
@@ -147,10 +188,12 @@ class LappingRig:
         self._te_code = TE_CODES[params.te_kind]
         self._exact = params.integrator == 'exact'
         d = self.derived
-        if self._exact and params.damping_ratio == 0.0 and (
-                d.frequency_ratio == 1.0 or (params.te_kind == 'sine' and d.mesh_frequency_ratio == 1.0)):
+        resonant = d.frequency_ratio == 1.0 or (params.te_kind == 'sine'
+                                                 and d.mesh_frequency_ratio == 1.0)
+        if self._exact and params.damping_ratio == 0.0 and resonant:
             raise ParameterError('damping_ratio', 0.0, 'an undamped rig forced at its natural '
-                                 'frequency has no steady state; the exact integrator needs zeta > 0')
+                                 'frequency has no steady state; the exact integrator needs '
+                                 'zeta > 0')
         self._coefficients = np.zeros(N_COEFFICIENTS)
         self._coefficients[C_STEP] = self.grid.step
         self._coefficients[C_OMEGA] = d.frequency_ratio
@@ -159,8 +202,9 @@ class LappingRig:
         self._coefficients[C_ZETA] = params.damping_ratio
         self._coefficients[C_EPS] = d.te_ratio
         self._coefficients[C_WN] = d.natural_angular_frequency
-        self._coefficients[C_ULTRASONIC_CYCLES] = params.ultrasonic_frequency * self.grid.step_seconds
-        self._coefficients[C_MESH_CYCLES] = params.mesh_frequency * self.grid.step_seconds
+        step_seconds = self.grid.step_seconds
+        self._coefficients[C_ULTRASONIC_CYCLES] = params.ultrasonic_frequency * step_seconds
+        self._coefficients[C_MESH_CYCLES] = params.mesh_frequency * step_seconds
         self._coefficients[C_STROBE_CYCLES] = 1.0 / self.grid.steps_per_strobe
         self.sample_rate = sample_rate
         self._state = np.zeros(N_STATE)
@@ -251,7 +295,8 @@ class LappingRig:
     def advance(self, n_steps: int, decimation: int = 1, lyapunov: bool = False) -> Chunk:
         """Integrate n_steps at the current amplitude, keeping every decimation-th step."""
         if n_steps < 0 or decimation < 1:
-            raise ParameterError('n_steps/decimation', (n_steps, decimation), 'must be >= 0 and >= 1')
+            raise ParameterError('n_steps/decimation', (n_steps, decimation),
+                                 'must be >= 0 and >= 1')
         self._coefficients[C_FA] = self.amplitude * self.derived.ultrasonic_force_per_torque
         g = self.grid
         samples, strobes, float_stats, int_stats = new_buffers(

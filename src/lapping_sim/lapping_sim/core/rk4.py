@@ -29,15 +29,43 @@ import math
 
 from numba import njit
 
-from lapping_sim.core.kernel_interface import (C_EPS, C_FA, C_FM, C_NU, C_OMEGA, C_STEP, C_STROBE_CYCLES,
-                               C_ULTRASONIC_CYCLES, C_WN, C_ZETA, I_BACK_IMPACTS,
-                               I_DRIVE_IMPACTS, N_INT_STATS,
-                               STATUS_BAD_ARGUMENT, STATUS_NONFINITE, STATUS_OK, TE_PARABOLIC,
-                               TE_SINE, TWO_PI, Cadence, Recording, Tangent, buffers_fit,
-                               clear_statistics, close_step, cos_sin_at, crossed,
-                               cycle_phase, end_of_call, finite,
-                               record_strobe, region_of, renormalised, start_of_call,
-                               strobe_capacity)
+from lapping_sim.core.kernel_interface import (
+    C_EPS,
+    C_FA,
+    C_FM,
+    C_NU,
+    C_OMEGA,
+    C_STEP,
+    C_STROBE_CYCLES,
+    C_ULTRASONIC_CYCLES,
+    C_WN,
+    C_ZETA,
+    I_BACK_IMPACTS,
+    I_DRIVE_IMPACTS,
+    N_INT_STATS,
+    STATUS_BAD_ARGUMENT,
+    STATUS_NONFINITE,
+    STATUS_OK,
+    TE_PARABOLIC,
+    TE_SINE,
+    TWO_PI,
+    Cadence,
+    Recording,
+    Tangent,
+    buffers_fit,
+    clear_statistics,
+    close_step,
+    cos_sin_at,
+    crossed,
+    cycle_phase,
+    end_of_call,
+    finite,
+    record_strobe,
+    region_of,
+    renormalised,
+    start_of_call,
+    strobe_capacity,
+)
 
 MAX_CROSSINGS_PER_STEP = 8
 # Phases are exact every RESYNC_STEPS steps and rotated in between: round-off stays near

@@ -17,10 +17,10 @@ from __future__ import annotations
 import argparse
 import hashlib
 import os
+from pathlib import Path
 import shutil
 import sys
 import time
-from pathlib import Path
 
 from numba.core.registry import CPUDispatcher
 
@@ -75,9 +75,9 @@ def main(argv: list[str] | None = None) -> int:
     cache = os.environ.get('NUMBA_CACHE_DIR')
     cleared = cache is not None and clear_stale_cache(Path(cache))
     seconds, loaded, compiled = warm()
+    emptied = '; the cache was made from other sources: emptied' if cleared else ''
     print(f'numba kernels ready: {loaded} loaded from the cache, {compiled} compiled '
-          f'({seconds:.1f} s{"; the cache was made from other sources: emptied" if cleared else ""})',
-          flush=True)
+          f'({seconds:.1f} s{emptied})', flush=True)
     return 0
 
 

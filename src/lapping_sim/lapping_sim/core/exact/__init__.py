@@ -84,8 +84,14 @@ change the trajectory in the last bit.
 """
 
 from lapping_sim.core.exact.advance import advance_exact
-from lapping_sim.core.exact.call import (I_CROSSINGS, I_EVALUATIONS, I_SEARCHES, I_SETTLED_STEPS,
-                                         I_SLOW_STEPS, N_EXACT_INT_STATS)
+from lapping_sim.core.exact.call import (
+                                         I_CROSSINGS,
+                                         I_EVALUATIONS,
+                                         I_SEARCHES,
+                                         I_SETTLED_STEPS,
+                                         I_SLOW_STEPS,
+                                         N_EXACT_INT_STATS,
+)
 from lapping_sim.core.exact.closed_form import NODE_RHO, node_table
 from lapping_sim.core.exact.extremes import EXTREME_TOLERANCE
 

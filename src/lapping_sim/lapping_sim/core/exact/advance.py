@@ -2,20 +2,37 @@
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
+import numpy as np
 
 from lapping_sim.core.exact.call import I_SETTLED_STEPS, N_EXACT_INT_STATS, NO_REGION, set_up
-from lapping_sim.core.exact.closed_form import (R_CONSTANT, R_FORCED2, R_SETTLED, contact_w_rate,
-                                                particular, phases_at, phases_from_index,
-                                                whole_step, whole_step_tangent)
+from lapping_sim.core.exact.closed_form import (
+    R_CONSTANT,
+    R_FORCED2,
+    R_SETTLED,
+    contact_w_rate,
+    particular,
+    phases_at,
+    phases_from_index,
+    whole_step,
+    whole_step_tangent,
+)
 from lapping_sim.core.exact.crossings import N_STACK_COLUMNS, STACK_ROWS
 from lapping_sim.core.exact.settled import settled_run
 from lapping_sim.core.exact.slow_step import slow_step
-from lapping_sim.core.kernel_interface import (STATUS_BAD_ARGUMENT, STATUS_NONFINITE, STATUS_OK,
-                                               borrowed, buffers_fit, clear_statistics,
-                                               close_step,
-                                               cycle_phase, end_of_call, finite, start_of_call)
+from lapping_sim.core.kernel_interface import (
+    STATUS_BAD_ARGUMENT,
+    STATUS_NONFINITE,
+    STATUS_OK,
+    borrowed,
+    buffers_fit,
+    clear_statistics,
+    close_step,
+    cycle_phase,
+    end_of_call,
+    finite,
+    start_of_call,
+)
 
 
 @njit(cache=True, inline='always')
@@ -58,7 +75,8 @@ def fast_step(x, v, region, step_phases, settled_in, w_rate, rate_known, call, t
     if region == 0:
         _, vp = particular(table, ri, phases, forcing)
         m = abs(table[ri, R_CONSTANT] - forcing.two_zeta * (v - vp)) + table[ri, R_FORCED2]
-        return 1.0 - max(abs(x), abs(xe)) > m * call.bounds.dip_per_bound, xe, ve, w_rate, settled_in
+        stays_off = 1.0 - max(abs(x), abs(xe)) > m * call.bounds.dip_per_bound
+        return stays_off, xe, ve, w_rate, settled_in
     stays = settled_in == region
     if not stays:
         xp, vp = particular(table, ri, phases, forcing)

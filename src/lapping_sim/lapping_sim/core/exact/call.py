@@ -3,16 +3,29 @@ once from the coefficient array, and the slots of its own work counters."""
 
 from __future__ import annotations
 
-import math
 from collections import namedtuple
+import math
 
 from numba import njit
 
 from lapping_sim.core.exact.closed_form import Forcing, node_table, region_table, whole_step_rows
-from lapping_sim.core.kernel_interface import (C_EPS, C_FA, C_FM, C_MESH_CYCLES, C_NU, C_OMEGA,
-                                               C_STEP, C_ULTRASONIC_CYCLES, C_WN, C_ZETA,
-                                               N_INT_STATS, TE_PARABOLIC, TE_SINE, TWO_PI,
-                                               Cadence)
+from lapping_sim.core.kernel_interface import (
+    C_EPS,
+    C_FA,
+    C_FM,
+    C_MESH_CYCLES,
+    C_NU,
+    C_OMEGA,
+    C_STEP,
+    C_ULTRASONIC_CYCLES,
+    C_WN,
+    C_ZETA,
+    N_INT_STATS,
+    TE_PARABOLIC,
+    TE_SINE,
+    TWO_PI,
+    Cadence,
+)
 
 # Counters of the kernel's work (int_stats slots after kernel_interface's).
 I_EVALUATIONS = N_INT_STATS       # evaluations at a partial length (halvings, Halley, extremes)

@@ -15,11 +15,11 @@ step (node_table), and the rest, within half a spacing, comes from short series.
 
 from __future__ import annotations
 
-import math
 from collections import namedtuple
+import math
 
-import numpy as np
 from numba import njit
+import numpy as np
 
 from lapping_sim.core.kernel_interface import Tangent, cos_sin_at
 

@@ -16,14 +16,19 @@ evaluation.
 
 from __future__ import annotations
 
-import math
 from collections import namedtuple
+import math
 
-import numpy as np
 from numba import njit
+import numpy as np
 
-from lapping_sim.core.exact.closed_form import (NODE_RHO, derivative_pair_on, derivatives,
-                                                small_turn, state_at)
+from lapping_sim.core.exact.closed_form import (
+    NODE_RHO,
+    derivative_pair_on,
+    derivatives,
+    small_turn,
+    state_at,
+)
 
 MAX_CROSSINGS_PER_STEP = 16
 MAX_DEPTH = 48                # halvings of a step before an undecided interval is accepted
@@ -113,7 +118,8 @@ def hermite_root(ga, gb, sa, sb):
         s2 = s * s
         p = ga * (2.0 * s2 * s - 3.0 * s2 + 1.0) + sa * (s2 * s - 2.0 * s2 + s) + gb * (
             3.0 * s2 - 2.0 * s2 * s) + sb * (s2 * s - s2)
-        dp = 6.0 * (ga - gb) * (s2 - s) + sa * (3.0 * s2 - 4.0 * s + 1.0) + sb * (3.0 * s2 - 2.0 * s)
+        dp = (6.0 * (ga - gb) * (s2 - s) + sa * (3.0 * s2 - 4.0 * s + 1.0)
+              + sb * (3.0 * s2 - 2.0 * s))
         if dp == 0.0:
             break
         sn = s - p / dp

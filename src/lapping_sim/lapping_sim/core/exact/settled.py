@@ -11,13 +11,19 @@ from __future__ import annotations
 
 from numba import njit
 
-from lapping_sim.core.exact.closed_form import (R_CONSTANT, R_FORCED4, R_FORCED5,
-                                                contact_w_rate, homogeneous_curvature,
-                                                phases_at, segment_from, whole_step,
-                                                whole_step_tangent)
+from lapping_sim.core.exact.closed_form import (
+    R_CONSTANT,
+    R_FORCED4,
+    R_FORCED5,
+    contact_w_rate,
+    homogeneous_curvature,
+    phases_at,
+    segment_from,
+    whole_step,
+    whole_step_tangent,
+)
 from lapping_sim.core.exact.extremes import cubic_screen, higher_bounds
-from lapping_sim.core.kernel_interface import (Recording, Statistics, Tangent, borrowed,
-                                               close_step)
+from lapping_sim.core.kernel_interface import Recording, Statistics, Tangent, borrowed, close_step
 
 
 @njit(cache=True, inline='always')

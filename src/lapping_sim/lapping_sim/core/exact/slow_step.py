@@ -14,19 +14,39 @@ import math
 
 from numba import njit
 
-from lapping_sim.core.exact.call import (I_CROSSINGS, I_EVALUATIONS, I_SEARCHES, I_SLOW_STEPS,
-                                         NO_REGION)
-from lapping_sim.core.exact.closed_form import (R_FORCED2, R_FORCED3, R_FORCED4, R_FORCED5,
-                                                R_FORCED7, R_FORCED8, R_FORCED9,
-                                                contact_w_rate, homogeneous_curvature, mapped, phases_on,
-                                                segment_from, transition_at, transition_tangent,
-                                                whole_step)
+from lapping_sim.core.exact.call import (
+    I_CROSSINGS,
+    I_EVALUATIONS,
+    I_SEARCHES,
+    I_SLOW_STEPS,
+    NO_REGION,
+)
+from lapping_sim.core.exact.closed_form import (
+    R_FORCED2,
+    R_FORCED3,
+    R_FORCED4,
+    R_FORCED5,
+    R_FORCED7,
+    R_FORCED8,
+    R_FORCED9,
+    contact_w_rate,
+    homogeneous_curvature,
+    mapped,
+    phases_on,
+    segment_from,
+    transition_at,
+    transition_tangent,
+    whole_step,
+)
 from lapping_sim.core.exact.crossings import Search, at_root, first_crossing
-from lapping_sim.core.exact.extremes import (EXTREME_TOLERANCE, cubic_screen, higher_bounds,
-                                             search_extremes,
-                                             septic_screen)
-from lapping_sim.core.kernel_interface import (I_BACK_IMPACTS, I_DRIVE_IMPACTS, Statistics,
-                                               crossed)
+from lapping_sim.core.exact.extremes import (
+    EXTREME_TOLERANCE,
+    cubic_screen,
+    higher_bounds,
+    search_extremes,
+    septic_screen,
+)
+from lapping_sim.core.kernel_interface import I_BACK_IMPACTS, I_DRIVE_IMPACTS, Statistics, crossed
 
 IDENTITY = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
 
