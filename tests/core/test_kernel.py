@@ -330,3 +330,22 @@ def test_paper_table_never_separates_and_moves_by_nanometres(table, integrator):
     assert loud.x.min() > 1.0
     ultrasonic_motion = np.max(np.abs(loud.deflection - quiet.deflection))
     assert 1e-9 < ultrasonic_motion < 20e-9
+
+
+def test_a_borrowed_view_is_the_array_itself():
+    """kernel_interface.borrowed: what the view reads and writes is the array, held by the
+    caller (the kernels' tables and buffers)."""
+    from numba import njit
+
+    from lapping_sim.core.kernel_interface import borrowed
+
+    @njit
+    def double_through_view(values):
+        view = borrowed(values)
+        for i in range(view.shape[0]):
+            view[i] *= 2.0
+        return view.sum()
+
+    values = np.arange(5.0)
+    assert double_through_view(values) == 20.0
+    np.testing.assert_array_equal(values, [0.0, 2.0, 4.0, 6.0, 8.0])

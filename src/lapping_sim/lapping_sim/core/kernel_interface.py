@@ -99,8 +99,10 @@ Cadence = namedtuple('Cadence', ('decimation', 'steps_per_strobe', 'h', 'w_n'))
 
 @intrinsic
 def borrowed(typingctx, array):
-    """The array as a view that carries no reference count (its meminfo is null), for use
-    within the call that holds the array itself: counting its references is then a no-op."""
+    """The array as a view that carries no reference count (its meminfo is null): counting
+    its references is then a no-op. The view does not keep the array alive: use it only
+    where the array itself is held for longer (an argument, or owned by a caller); rebinding
+    the array's last name to its view frees the array at once."""
     def codegen(context, builder, signature, args):
         view = context.make_array(array)(context, builder, value=args[0])
         view.meminfo = cgutils.get_null_value(view.meminfo.type)

@@ -113,12 +113,22 @@ def advance_exact(state, clock, coefficients, layout, n_steps, decimation, with_
     if steps_per_strobe < 1 or steps_per_mesh < 0 or not buffers_fit(
             buffers, n_steps, decimation, n_steps // steps_per_strobe + 1, N_EXACT_INT_STATS):
         return STATUS_BAD_ARGUMENT
-    samples, strobes, work = borrowed(buffers[0]), borrowed(buffers[1]), borrowed(buffers[3])
     call, table, rows, nodes = set_up(coefficients, layout, decimation, with_tangent)
-    stack = np.empty((STACK_ROWS, N_STACK_COLUMNS))
-    table, rows, nodes, stack = borrowed(table), borrowed(rows), borrowed(nodes), borrowed(stack)
-    x, v, tangent, k, region, recording, statistics = start_of_call(state, clock, decimation,
-                                                                    steps_per_strobe)
+    # the call's tables live in this frame while _steps works on borrowed views of them
+    return _steps(state, clock, call, (table, rows, nodes, np.empty((STACK_ROWS, N_STACK_COLUMNS))),
+                  n_steps, buffers)
+
+
+@njit(cache=True, nogil=True)
+def _steps(state, clock, call, tables, n_steps, buffers):
+    """advance_exact's loop over the steps; tables: the region table, the whole-step rows,
+    the node table and the subdivision stack."""
+    samples, strobes, work = borrowed(buffers[0]), borrowed(buffers[1]), borrowed(buffers[3])
+    table, rows, nodes, stack = (borrowed(tables[0]), borrowed(tables[1]), borrowed(tables[2]),
+                                 borrowed(tables[3]))
+    with_tangent = call.with_tangent
+    x, v, tangent, k, region, recording, statistics = start_of_call(
+        state, clock, call.cadence.decimation, call.cadence.steps_per_strobe)
     phases = phases_from_index(k, call.rotation, call.cycles)
     status, done, settled_in, rate_known, w_rate = STATUS_OK, 0, NO_REGION, False, 0.0
     while done < n_steps:
