@@ -2,12 +2,14 @@
 them, started as node processes on a test suite's own ROS domain, and a probe node there."""
 
 import os
+import signal
 import subprocess
 
 from lapping_sim.ros.probe import ProbeNode
 
 
 DISCOVERY_TIMEOUT = 60.0   # s: node start-up (imports, kernel from cache) and discovery
+STOP_TIMEOUT = 60.0        # s a process may take to stop: a hang detector, not a speed claim
 
 
 def find_package_prefix(package):
@@ -51,6 +53,19 @@ def start_node(executable, log, *ros_args, domain_id):
     domain_id; its stdout and stderr go to the open file log."""
     args = [find_executable('lapping_sim', executable), '--ros-args', *ros_args]
     return subprocess.Popen(args, env=node_env(domain_id), stdout=log, stderr=subprocess.STDOUT)
+
+
+def stop_process(proc, sig=signal.SIGINT, timeout=STOP_TIMEOUT):
+    """Send sig to a running process and wait for it, killing it if it outlasts timeout s;
+    its exit status (negative: the signal that ended it)."""
+    if proc.poll() is None:
+        proc.send_signal(sig)
+        try:
+            proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    return proc.returncode
 
 
 class Probe(ProbeNode):

@@ -3,14 +3,13 @@
 
 import os
 import re
-import signal
 import subprocess
 import time
 from dataclasses import dataclass
 
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
-from ros_run import domain_for, find_executable, node_env, start_node
+from ros_run import domain_for, find_executable, node_env, start_node, stop_process
 
 DOMAIN_ID = int(os.environ.get('LAPPING_CONTROLLER_TEST_DOMAIN_ID', 0)) or domain_for('controller')
 LINE = re.compile(r'^controller: settled amplitude=(\S+) regime=(\S+) probes=(\d+): (.*)$', re.M)
@@ -96,12 +95,7 @@ class LiveRig:
         return (self.tmp_path / f'{os.path.basename(proc.args[0])}.log').read_text()
 
     def stop(self):
-        """SIGINT each (the analyser first), by its pid; kill one that does not exit."""
+        """SIGINT each (the analyser first), by its pid; kill one that does not exit (Fast DDS
+        may spin in participant teardown)."""
         for proc in reversed(self.procs):
-            if proc.poll() is None:
-                proc.send_signal(signal.SIGINT)
-                try:
-                    proc.wait(20)
-                except subprocess.TimeoutExpired:   # Fast DDS may spin in participant teardown
-                    proc.kill()
-                    proc.wait(5)
+            stop_process(proc)

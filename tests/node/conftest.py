@@ -23,7 +23,10 @@ def start_simulator(tmp_path_factory):
         started.append(sim)
         return sim
 
-    yield start
-    for sim in started:
-        rc = sim.stop()
-        assert rc == 0, f'simulator exited with {rc}:\n{sim.output()[-3000:]}'
+    try:
+        yield start
+    finally:
+        # every simulator stopped before any exit status is judged
+        codes = [sim.stop() for sim in started]
+    for sim, code in zip(started, codes):
+        assert code == 0, f'simulator exited with {code}:\n{sim.output()[-3000:]}'

@@ -7,14 +7,13 @@ test's rclpy context) so that other ROS processes on the machine cannot interfer
 
 import os
 import signal
-import subprocess
 import time
 
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 
 from lapping_sim.ros.topics import COMMAND_QOS, DATA_QOS
-from ros_run import DISCOVERY_TIMEOUT, Probe, domain_for, start_node
+from ros_run import DISCOVERY_TIMEOUT, Probe, domain_for, start_node, stop_process
 
 DOMAIN_ID = int(os.environ.get('LAPPING_TEST_DOMAIN_ID', 0)) or domain_for('node')
 
@@ -39,15 +38,9 @@ class NodeProcess:
             return f.read()
 
     def stop(self, sig=signal.SIGINT):
-        if self.alive():
-            self.proc.send_signal(sig)
-            try:
-                self.proc.wait(15)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(5)
+        code = stop_process(self.proc, sig)
         self._log.close()
-        return self.proc.returncode
+        return code
 
 
 class Simulator(NodeProcess):

@@ -33,10 +33,16 @@ def nodes(ros, tmp_path_factory):
     extra = {'simulator': ('-p', 'lockstep:=true'),   # bounds cost no integration
              'recorder': ('-p', f'output:={logs / "bag"}'),
              'scenario_player': ('-p', 'exit_when_done:=false')}
-    started = {n: NodeProcess(n, logs / f'{n}.log', *extra.get(n, ())) for n in NODES}
-    yield started
-    for name, process in started.items():
-        assert process.stop() == 0, f'{name}:\n{process.output()[-3000:]}'
+    started = {}
+    try:
+        for name in NODES:
+            started[name] = NodeProcess(name, logs / f'{name}.log', *extra.get(name, ()))
+        yield started
+    finally:
+        # every node stopped before any exit status is judged
+        codes = {name: process.stop() for name, process in started.items()}
+    for name, code in codes.items():
+        assert code == 0, f'{name} exited with {code}:\n{started[name].output()[-3000:]}'
 
 
 def call(ros, future):
