@@ -35,7 +35,8 @@ mesh cycle (added to C), and at each tooth-pair junction x' jumps by -16 eps nu 
 
 Which function does which part
 -------------------------------
-advance.advance_exact   the loop: phases of the step, junctions, fast or slow, its end
+advance.advance_exact   checks the call, sets it up and owns its tables
+advance._steps          the loop: phases of the step, junctions, fast or slow, its end
 call.set_up             the call's constants (Call) and tables, once per call
 closed_form             region_table, transition(_at), node_table, phases_on/at,
                         segment_from, state_at, derivatives, whole_step_rows, whole_step

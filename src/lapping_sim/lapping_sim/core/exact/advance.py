@@ -1,4 +1,5 @@
-"""advance_exact: the exact kernel's driver, a loop over its phases (see the package doc)."""
+"""advance_exact: the exact kernel's driver; its loop (_steps) goes over the phases of a step
+(see the package doc)."""
 
 from __future__ import annotations
 
