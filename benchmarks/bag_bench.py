@@ -26,14 +26,13 @@ import time
 
 import numpy as np
 
+from common import cpu_seconds, executable, machine_load
 from lapping_sim.bag.cdr import header_sequence_offset
 from lapping_sim.bag.metadata import BagMetadata
 from lapping_sim.bag.writer import BagWriter
 from lapping_sim.cli.processes import LaunchError
 from lapping_sim.interface import FORCE_TOPIC, TOPIC_TYPES, absolute
 from lapping_sim.ros.probe import ProbeNode
-
-from common import cpu_seconds, executable, machine_load
 
 T0 = 1_700_000_000_000_000_000
 TOPIC = absolute(FORCE_TOPIC)   # as the recorder records it

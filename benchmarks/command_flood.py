@@ -17,16 +17,14 @@ import signal
 import subprocess
 import time
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from lapping_msgs.msg import LappingForce
+import numpy as np
 from std_msgs.msg import Float64
 
+from common import executable, load_fields, machine_load
 from lapping_sim.ros import topics
 from lapping_sim.ros.probe import ProbeNode
-
-from common import executable, load_fields, machine_load
-
 
 VALUES = (math.nan, math.inf, -1.0, 1e300, 1e-320, 5.0, 12.0)
 COUNTED = ('commands_taken', 'commands_superseded')   # every command sent is one of these

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from common import load_fields, machine_load
 from lapping_sim.cli.sim import parameter_options, point_options, rig_from
 from lapping_sim.core.params import RigParameters
 from lapping_sim.core.rig import LappingRig
@@ -29,8 +30,6 @@ from lapping_sim.studies.axes import Axis
 from lapping_sim.studies.engine import Log, local_cluster
 from lapping_sim.studies.map import Study, compute_row
 from lapping_sim.studies.point import continue_row, evaluate
-
-from common import load_fields, machine_load
 
 # Many short rows (32 tasks of 11 points), so that the last row on one worker while the
 # other waits is a small part of the time two workers take.

@@ -21,6 +21,7 @@ before and after.
 """
 
 import argparse
+from collections import namedtuple
 import gc
 import json
 import os
@@ -31,15 +32,15 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections import namedtuple
 
-import numpy as np
 from lapping_msgs.msg import LappingForce, MeshDeflection
+import numpy as np
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64
 
+from common import cpu_seconds, executable, machine_load
 from lapping_sim.bag.cdr import ENCAPSULATION_HEADER, header_sequence, header_sequence_offset
 from lapping_sim.core.params import DEFAULT_PUBLISH_SAMPLE_RATE
 from lapping_sim.core.presets import load_preset
@@ -47,8 +48,6 @@ from lapping_sim.core.rig import LappingRig
 from lapping_sim.ros import topics
 from lapping_sim.ros.messages import chunk_messages
 from lapping_sim.ros.probe import ProbeNode
-
-from common import cpu_seconds, executable, machine_load
 
 FACTORS = (1, 2, 5, 10, 15, 20, 25, 30, 40, 50, 60, 70, 80, 100)
 Received = namedtuple('Received', 'wall stamp sequence sample_period amplitude')
@@ -154,7 +153,8 @@ def measure_latency(probe, count, chunk_period):
         start = len(probe.forces)
         sent = time.monotonic()
         probe.command.publish(Float64(data=value))
-        probe.wait_for(lambda: any(r.amplitude == value for r in probe.forces[start:]), 10.0)
+        probe.wait_for(lambda value=value, start=start: any(
+            r.amplitude == value for r in probe.forces[start:]), 10.0)
         arrived = next(r.wall for r in probe.forces[start:] if r.amplitude == value)
         latencies.append(arrived - sent)
         probe.spin_for(random.uniform(0.0, chunk_period))   # sample every phase of the timer

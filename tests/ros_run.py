@@ -7,7 +7,6 @@ import subprocess
 
 from lapping_sim.ros.probe import ProbeNode
 
-
 DISCOVERY_TIMEOUT = 60.0   # s: node start-up (imports, kernel from cache) and discovery
 STOP_TIMEOUT = 60.0        # s a process may take to stop: a hang detector, not a speed claim
 

@@ -12,8 +12,8 @@ relative ones are resolved as Python resolves them.
 """
 
 import ast
-import shutil
 from pathlib import Path
+import shutil
 
 import pytest
 

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import functools
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -73,8 +73,9 @@ class RigRun:
     damping_rate: float          # zeta w_n, 1/s (only for the test's exclusion band)
 
 
-@functools.lru_cache(maxsize=None)
-def rig_run(amplitude: float, window_s: float = WINDOW_S, sample_rate: float | None = None) -> RigRun:
+@functools.cache
+def rig_run(amplitude: float, window_s: float = WINDOW_S,
+            sample_rate: float | None = None) -> RigRun:
     """paper-regimes from its static equilibrium at T_a = amplitude: transient dropped.
 
     Samples every DECIMATION steps, or at sample_rate (Hz) rounded to whole steps.

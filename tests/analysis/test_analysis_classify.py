@@ -6,10 +6,16 @@ import numpy as np
 import pytest
 
 from analysis_support import logistic, lorenz_x, quasi_periodic
-from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_INSUFFICIENT_DATA,
-                                           REGIME_NO_SEPARATION, REGIME_PERIODIC_IMPACTS,
-                                           REGIME_QUASI_PERIODIC, REGIME_TRANSIENT, ChunkStats,
-                                           classify)
+from lapping_sim.analysis.classify import (
+    REGIME_CHAOTIC,
+    REGIME_INSUFFICIENT_DATA,
+    REGIME_NO_SEPARATION,
+    REGIME_PERIODIC_IMPACTS,
+    REGIME_QUASI_PERIODIC,
+    REGIME_TRANSIENT,
+    ChunkStats,
+    classify,
+)
 from lapping_sim.analysis.contact import CONTACT_DOUBLE_SIDED, CONTACT_NONE
 from lapping_sim.analysis.errors import AnalysisError
 from lapping_sim.analysis.settings import AnalysisSettings
@@ -84,7 +90,8 @@ def test_counts_decide_contact_over_samples():
 
 def test_too_soon_after_an_amplitude_change_is_transient():
     settings = AnalysisSettings()
-    verdict = window(logistic(3.5, N_STROBES), time_since_change=0.5 * settings.settle_strobes * STROBE)
+    verdict = window(logistic(3.5, N_STROBES),
+                     time_since_change=0.5 * settings.settle_strobes * STROBE)
     assert verdict.regime == REGIME_TRANSIENT and 'settle' in verdict.evidence
 
 
@@ -101,7 +108,8 @@ def test_too_short_window_is_insufficient():
 
 @pytest.mark.parametrize('field', ['x', 'force', 'strobe_x'])
 def test_non_finite_samples_are_insufficient_data(field):
-    values = {'x': rattle(), 'force': np.ones(N_STROBES * 100), 'strobe_x': quasi_periodic(N_STROBES)}
+    values = {'x': rattle(), 'force': np.ones(N_STROBES * 100),
+              'strobe_x': quasi_periodic(N_STROBES)}
     values[field] = values[field].copy()
     values[field][17] = math.nan
     verdict = window(values['strobe_x'], x=values['x'], force=values['force'])

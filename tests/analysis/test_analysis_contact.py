@@ -5,10 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from lapping_sim.analysis.contact import (CONTACT_DOUBLE_SIDED, CONTACT_NONE,
-                                          CONTACT_SINGLE_SIDED, contact_from_counts,
-                                          contact_from_deflection, contact_from_samples,
-                                          count_impacts)
+from lapping_sim.analysis.contact import (
+    CONTACT_DOUBLE_SIDED,
+    CONTACT_NONE,
+    CONTACT_SINGLE_SIDED,
+    contact_from_counts,
+    contact_from_deflection,
+    contact_from_samples,
+    count_impacts,
+)
 from lapping_sim.analysis.errors import AnalysisError
 
 MESH = 1.0 / 656.25

@@ -7,8 +7,12 @@ import pytest
 
 from analysis_support import logistic, quasi_periodic
 from lapping_sim.analysis.errors import AnalysisError
-from lapping_sim.analysis.period import (ABSOLUTE_TOLERANCE, RELATIVE_TOLERANCE, detect_period,
-                                         detect_period_detail)
+from lapping_sim.analysis.period import (
+    ABSOLUTE_TOLERANCE,
+    RELATIVE_TOLERANCE,
+    detect_period,
+    detect_period_detail,
+)
 
 
 def test_constant_series_is_period_1():

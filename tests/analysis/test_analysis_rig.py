@@ -9,10 +9,14 @@ import numpy as np
 import pytest
 
 from analysis_support import NODE_SAMPLE_RATE, rig_run
-from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_NO_SEPARATION,
-                                           REGIME_PERIODIC_IMPACTS, ChunkStats, classify)
-from lapping_sim.analysis.contact import (CONTACT_DOUBLE_SIDED, CONTACT_NONE,
-                                          CONTACT_SINGLE_SIDED)
+from lapping_sim.analysis.classify import (
+    REGIME_CHAOTIC,
+    REGIME_NO_SEPARATION,
+    REGIME_PERIODIC_IMPACTS,
+    ChunkStats,
+    classify,
+)
+from lapping_sim.analysis.contact import CONTACT_DOUBLE_SIDED, CONTACT_NONE, CONTACT_SINGLE_SIDED
 
 
 def verdict_of(run, with_counts=False):

@@ -4,8 +4,12 @@ classified as what it is."""
 import numpy as np
 import pytest
 
-from lapping_sim.analysis.classify import (REGIME_PERIODIC_IMPACTS, REGIME_QUASI_PERIODIC,
-                                           ChunkStats, classify)
+from lapping_sim.analysis.classify import (
+    REGIME_PERIODIC_IMPACTS,
+    REGIME_QUASI_PERIODIC,
+    ChunkStats,
+    classify,
+)
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
 

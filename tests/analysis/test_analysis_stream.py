@@ -6,9 +6,13 @@ import numpy as np
 import pytest
 
 from analysis_support import DECIMATION, SAMPLE_RATE
-from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_INSUFFICIENT_DATA,
-                                           REGIME_NO_SEPARATION, REGIME_PERIODIC_IMPACTS,
-                                           REGIME_TRANSIENT)
+from lapping_sim.analysis.classify import (
+    REGIME_CHAOTIC,
+    REGIME_INSUFFICIENT_DATA,
+    REGIME_NO_SEPARATION,
+    REGIME_PERIODIC_IMPACTS,
+    REGIME_TRANSIENT,
+)
 from lapping_sim.analysis.stream import Analyser, SampleChunk, StrobeChunk, chunks_from_rig
 
 CHUNK_S = 0.05

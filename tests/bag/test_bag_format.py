@@ -8,14 +8,19 @@ import pytest
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 
+from bag_harness import MSG_DIR, typestore
 from lapping_sim.bag import schema
 from lapping_sim.bag.cdr import align, header_sequence, header_sequence_offset
 from lapping_sim.bag.errors import CdrError, DefinitionNotFoundError
-from lapping_sim.bag.qos import (INFINITE_NS, offered, parse_profiles, profile_dict, profiles_yaml,
-                                 request_policies)
+from lapping_sim.bag.qos import (
+    INFINITE_NS,
+    offered,
+    parse_profiles,
+    profile_dict,
+    profiles_yaml,
+    request_policies,
+)
 from lapping_sim.bag.stats import TopicCounter
-
-from bag_harness import MSG_DIR, typestore
 
 SEP = '\n' + '=' * 80 + '\n'
 

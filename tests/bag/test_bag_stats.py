@@ -35,7 +35,8 @@ def test_expected_topics_go_stale_and_recover():
     assert rows['rec: /lapping/force'][0] == OK and rows['rec: bag'][0] == OK
     r.update('/lapping/force', b'', now=1.0)
     r.update('/clock', b'', now=1.0)
-    rows = {name: (level, text) for name, level, text, _ in r.rows({'/lapping/poincare'}, Bag(), 3.5)}
+    rows = {name: (level, text)
+            for name, level, text, _ in r.rows({'/lapping/poincare'}, Bag(), 3.5)}
     assert rows['rec: /lapping/force'][0] == WARN and 'stale' in rows['rec: /lapping/force'][1]
     assert rows['rec: /clock'][0] == OK                     # not expected: never stale
     assert rows['rec: /lapping/poincare'] == (OK, 'waiting for a publisher')

@@ -8,19 +8,18 @@ import signal
 import subprocess
 import sys
 
-import pytest
-import yaml
 from mcap.reader import make_reader
 from mcap.records import Chunk
 from mcap.stream_reader import StreamReader
+import pytest
 from rclpy.serialization import serialize_message
+import yaml
 
-from lapping_sim.bag import (BagConfigError, BagExistsError, BagPathError, BagWriter)
+from bag_harness import read_mcap, read_rosbags, sequences
+from lapping_sim.bag import BagConfigError, BagExistsError, BagPathError, BagWriter
 from lapping_sim.bag.qos import default_profile
 from lapping_sim.bag.reader import read_summary
 from lapping_sim.bag.recover import recover
-
-from bag_harness import read_mcap, read_rosbags, sequences
 
 T0 = 1_700_000_000_000_000_000
 HASH = 'RIHS01_' + 'ab' * 32

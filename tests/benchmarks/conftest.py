@@ -1,7 +1,7 @@
 """The benchmarks' tests: benchmarks/ (outside the installed package) made importable."""
 
-import sys
 from pathlib import Path
+import sys
 
 BENCHMARKS = Path(__file__).resolve().parents[2] / 'benchmarks'
 

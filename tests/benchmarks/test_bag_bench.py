@@ -1,9 +1,8 @@
 """The bag benchmark's synthetic messages are real LappingForce messages."""
 
+from bag_bench import lapping_force_cdr
 from lapping_sim.bag.cdr import header_sequence
 from lapping_sim.bag.replay import typestore
-
-from bag_bench import lapping_force_cdr
 
 
 def test_bench_message_is_a_real_lapping_force():

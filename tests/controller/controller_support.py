@@ -1,11 +1,11 @@
 """Helpers of the controller tests: the core's own judgement of an amplitude, and the live rig
 (simulator, analyser and controller processes on a private ROS domain)."""
 
+from dataclasses import dataclass
 import os
 import re
 import subprocess
 import time
-from dataclasses import dataclass
 
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
@@ -86,7 +86,8 @@ class LiveRig:
         except subprocess.TimeoutExpired:
             proc.kill()
             out, err = proc.communicate()
-            raise AssertionError(f'controller did not settle in {timeout} s:\n{err[-3000:]}')
+            raise AssertionError(f'controller did not settle in {timeout} s:\n{err[-3000:]}') \
+                from None
         for p in self.procs:
             assert p.poll() is None, f'{p.args[0]} died:\n{self.output(p)[-3000:]}'
         return ControllerRun(proc.returncode, out, err, time.monotonic() - start)

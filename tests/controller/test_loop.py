@@ -6,11 +6,22 @@ from types import SimpleNamespace
 
 import pytest
 
-from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_INSUFFICIENT_DATA,
-                                           REGIME_PERIODIC_IMPACTS)
+from lapping_sim.analysis.classify import (
+    REGIME_CHAOTIC,
+    REGIME_INSUFFICIENT_DATA,
+    REGIME_PERIODIC_IMPACTS,
+)
 from lapping_sim.analysis.rig_stream import RigStream
-from lapping_sim.control.loop import (DONE, PROBE, STEP, ChunkForce, ControlLoop, ForceLog,
-                                      LockstepGate, RefreshSchedule)
+from lapping_sim.control.loop import (
+    DONE,
+    PROBE,
+    STEP,
+    ChunkForce,
+    ControlLoop,
+    ForceLog,
+    LockstepGate,
+    RefreshSchedule,
+)
 from lapping_sim.control.search import AmplitudeSearch, SearchSettings
 
 CHUNK = 0.01

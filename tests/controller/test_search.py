@@ -4,9 +4,14 @@ import math
 
 import pytest
 
-from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_INSUFFICIENT_DATA,
-                                           REGIME_NO_SEPARATION, REGIME_PERIODIC_IMPACTS,
-                                           REGIME_QUASI_PERIODIC, REGIME_TRANSIENT)
+from lapping_sim.analysis.classify import (
+    REGIME_CHAOTIC,
+    REGIME_INSUFFICIENT_DATA,
+    REGIME_NO_SEPARATION,
+    REGIME_PERIODIC_IMPACTS,
+    REGIME_QUASI_PERIODIC,
+    REGIME_TRANSIENT,
+)
 from lapping_sim.control.search import AmplitudeSearch, SearchSettings
 from lapping_sim.core.errors import ParameterError
 

@@ -69,8 +69,9 @@ def test_sweep_writes_diagram_and_data_with_regimes_from_the_data(tmp_path):
 
 def test_warm_loads_every_kernel_from_the_cache_setup_filled():
     """launch_scripts/setup ran it: a second run only loads (a cold compile takes ~80 s)."""
-    run = lambda *args: subprocess.run([sys.executable, '-m', 'lapping_sim.core.warm', *args],
-                                       text=True, capture_output=True, timeout=300)
+    def run(*args):
+        return subprocess.run([sys.executable, '-m', 'lapping_sim.core.warm', *args],
+                              text=True, capture_output=True, timeout=300)
     result = run()
     assert result.returncode == 0, result.stderr
     assert ' loaded from the cache, 0 compiled' in result.stdout, result.stdout

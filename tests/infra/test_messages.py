@@ -92,8 +92,8 @@ def test_lapping_force_serialization_round_trip():
 
 def test_publish_and_receive_over_loopback():
     """One process, one node: exercises the rmw type support of lapping_msgs."""
-    import rclpy
     from lapping_msgs.msg import MeshDeflection
+    import rclpy
     context = rclpy.context.Context()
     rclpy.init(context=context)
     try:

@@ -81,7 +81,8 @@ class Ros(Probe):
     def _client(self, node_name):
         if node_name not in self._param_clients:
             client = AsyncParameterClient(self.node, node_name)
-            assert self.spin_until(client.services_are_ready), f'no parameter services of {node_name}'
+            assert self.spin_until(client.services_are_ready), \
+                f'no parameter services of {node_name}'
             self._param_clients[node_name] = client
         return self._param_clients[node_name]
 

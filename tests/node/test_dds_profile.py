@@ -8,12 +8,17 @@ import signal
 import subprocess
 import xml.etree.ElementTree as ET
 
-import numpy as np
 from lapping_msgs.msg import LappingForce, MeshDeflection
+import numpy as np
 from rclpy.serialization import serialize_message
 
-from lapping_sim.ros.dds_profile import (PROFILE, SEGMENT_BYTES, USER_SETTINGS, transports_in_use,
-                                         use_simulator_profile)
+from lapping_sim.ros.dds_profile import (
+    PROFILE,
+    SEGMENT_BYTES,
+    USER_SETTINGS,
+    transports_in_use,
+    use_simulator_profile,
+)
 from lapping_sim.ros.node_parameters import DEFAULT_SAMPLE_RATE
 from node_harness import Simulator
 

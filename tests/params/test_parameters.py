@@ -113,12 +113,15 @@ def test_every_parameter_is_described_and_enforced_as_described(nodes, ros, name
 
 
 @pytest.mark.parametrize('executable, args, words', [
-    ('simulator', ['-p', 'damping_ratoi:=0.5'], ["'damping_ratoi'", "did you mean 'damping_ratio'"]),
-    ('simulator', ['-p', 'publish_sample_rate:=1e9'], ["'publish_sample_rate'", 'must be <= 1e+07 Hz']),
+    ('simulator', ['-p', 'damping_ratoi:=0.5'],
+     ["'damping_ratoi'", "did you mean 'damping_ratio'"]),
+    ('simulator', ['-p', 'publish_sample_rate:=1e9'],
+     ["'publish_sample_rate'", 'must be <= 1e+07 Hz']),
     ('simulator', ['-p', 'real_time_factor:=fast'], ["'real_time_factor'", 'must be a number']),
     ('simulator', ['-p', 'backlash:=1e-300'], ["'backlash'", 'not well scaled']),
     ('simulator', ['-p', 'mesh_stiffness:=0.0'], ["'mesh_stiffness'", 'must be > 0']),
-    ('analyser', ['-p', 'window_strobs:=100'], ["'window_strobs'", "did you mean 'window_strobes'"]),
+    ('analyser', ['-p', 'window_strobs:=100'],
+     ["'window_strobs'", "did you mean 'window_strobes'"]),
     ('analyser', ['-p', 'zero_one_regular_below:=0.9'], ["'zero_one_regular_below'"]),
     ('recorder', ['-p', 'flush_period:=0.0'], ["'flush_period'", 'must be > 0']),
     ('scenario_player', ['-p', 'step_duraton:=1.0'], ["did you mean 'step_duration'"]),

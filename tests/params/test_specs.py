@@ -56,8 +56,12 @@ def test_the_markdown_row_shows_open_and_named_bounds():
 
 
 def test_a_chunk_of_too_many_steps_is_refused_naming_the_parameter_changed():
-    from lapping_sim.ros.node_parameters import (MAX_CHUNK_STEPS, SIMULATOR, check_simulator,
-                                                 rig_specs)
+    from lapping_sim.ros.node_parameters import (
+        MAX_CHUNK_STEPS,
+        SIMULATOR,
+        check_simulator,
+        rig_specs,
+    )
     values = {s.name: s.default for s in SIMULATOR + rig_specs('paper-regimes')}
     check_simulator(values, set())
     values.update(real_time_factor=1000.0, chunk_period=1.0)   # 1000 s of simulated time

@@ -1,4 +1,5 @@
-"""Rig bags written by rosbags' own writer from core runs: analysis input independent of the recorder."""
+"""Rig bags written by rosbags' own writer from core runs: analysis input independent of the
+recorder."""
 
 from rosbags.rosbag2 import StoragePlugin, Writer
 
@@ -15,7 +16,8 @@ def write_rig_bag(path, schedule, preset='paper-regimes', corrupt=None):
     store = typestore()
     m = {name: store.types[f'lapping_msgs/msg/{name}']
          for name in ('LappingForce', 'MeshDeflection', 'PoincareSection')}
-    header_t, time_t = store.types['std_msgs/msg/Header'], store.types['builtin_interfaces/msg/Time']
+    header_t = store.types['std_msgs/msg/Header']
+    time_t = store.types['builtin_interfaces/msg/Time']
     rig = LappingRig(load_preset(preset))
     decimation = rig.decimation_for(DEFAULT_PUBLISH_SAMPLE_RATE)
     with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
@@ -30,14 +32,16 @@ def write_rig_bag(path, schedule, preset='paper-regimes', corrupt=None):
                 c = rig.advance(rig.steps_for(CHUNK_SECONDS), decimation=decimation)
                 sequence += 1
                 stamp = float(c.time[0])
-                header = header_t(stamp=time_t(sec=int(stamp), nanosec=int(stamp % 1 * 1e9)), frame_id='mesh')
+                header = header_t(stamp=time_t(sec=int(stamp), nanosec=int(stamp % 1 * 1e9)),
+                                  frame_id='mesh')
                 stats = dict(sequence=sequence, sample_period=decimation * rig.grid.step_seconds,
                              ultrasonic_amplitude=amplitude, peak_force=c.peak_force,
                              rms_force=c.rms_force, min_deflection=c.min_deflection,
                              max_deflection=c.max_deflection,
                              drive_side_impacts=c.drive_side_impacts,
                              back_side_impacts=c.back_side_impacts)
-                messages = [('LappingForce', m['LappingForce'](header=header, force=c.force, **stats)),
+                messages = [('LappingForce', m['LappingForce'](header=header, force=c.force,
+                                                                **stats)),
                             ('MeshDeflection', m['MeshDeflection'](
                                 header=header, deflection=c.deflection,
                                 deflection_rate=c.deflection_rate, **stats))]
@@ -46,7 +50,8 @@ def write_rig_bag(path, schedule, preset='paper-regimes', corrupt=None):
                     messages.append(('PoincareSection', m['PoincareSection'](
                         header=header, sequence=strobe_sequence,
                         strobe_period=rig.derived.strobe_period,
-                        first_strobe_time=float(c.strobe_time[0]), x=c.strobe_x, x_dot=c.strobe_x_dot,
+                        first_strobe_time=float(c.strobe_time[0]), x=c.strobe_x,
+                        x_dot=c.strobe_x_dot,
                         deflection=c.strobe_x * rig.params.backlash,
                         deflection_rate=c.strobe_x_dot * rig.params.backlash
                         * rig.derived.natural_angular_frequency)))
@@ -54,5 +59,6 @@ def write_rig_bag(path, schedule, preset='paper-regimes', corrupt=None):
                 for name, message in messages:
                     if corrupt:
                         message = corrupt(name, message)
-                    writer.write(conns[name], log_time, store.serialize_cdr(message, message.__msgtype__))
+                    writer.write(conns[name], log_time,
+                                 store.serialize_cdr(message, message.__msgtype__))
     return path

@@ -1,8 +1,8 @@
 """The launch file for `ros2 launch` (launch itself is not installable here: checked statically)."""
 
 import ast
-import re
 from pathlib import Path
+import re
 
 from ros_run import find_executable, find_package_prefix
 
@@ -10,7 +10,8 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def launch_tree():
-    path = Path(find_package_prefix('lapping_sim')) / 'share' / 'lapping_sim' / 'launch' / 'rig.launch.py'
+    share = Path(find_package_prefix('lapping_sim')) / 'share' / 'lapping_sim'
+    path = share / 'launch' / 'rig.launch.py'
     return ast.parse(path.read_text())
 
 
@@ -58,7 +59,8 @@ def test_the_player_or_controller_ends_the_launch_and_an_error_fails_it():
             assert calls(keyword(h, 'on_exit'), 'Shutdown')
     untargeted = [h for h in handlers if keyword(h, 'target_action') is None]
     assert [keyword(h, 'on_exit').id for h in untargeted] == ['fail_on_error']
-    fail = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == 'fail_on_error')
+    fail = next(n for n in tree.body
+                if isinstance(n, ast.FunctionDef) and n.name == 'fail_on_error')
     assert any(isinstance(n, ast.Raise) for n in ast.walk(fail))   # launch's non-zero exit
 
 

@@ -13,12 +13,13 @@ offline table and plots come from `ros2 run lapping_sim lapping-analyse <output>
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, RegisterEventHandler, Shutdown
 from launch.conditions import IfCondition, UnlessCondition
 from launch.event_handlers import OnProcessExit
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
+
+from launch import LaunchDescription
 
 CONSUMERS = 2   # analyser and recorder on every data topic before the rig integrates
 

@@ -15,16 +15,21 @@ Rules, in order:
 
 from __future__ import annotations
 
-import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from lapping_sim.analysis._checks import positive
-from lapping_sim.analysis.contact import (CONTACT_NAMES, CONTACT_NONE, ContactSummary,
-                                          contact_from_counts, contact_from_samples)
+from lapping_sim.analysis.contact import (
+    CONTACT_NAMES,
+    CONTACT_NONE,
+    ContactSummary,
+    contact_from_counts,
+    contact_from_samples,
+)
 from lapping_sim.analysis.errors import AnalysisError
 from lapping_sim.analysis.lyapunov import LyapunovEstimate, flow_lyapunov, rosenstein
 from lapping_sim.analysis.period import detect_period_detail

@@ -8,16 +8,21 @@ an entry into contact: x rising through +1 (drive side) or falling through -1
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from lapping_sim.analysis._checks import count, positive, series
 from lapping_sim.analysis.errors import AnalysisError
-from lapping_sim.core.contact import (CONTACT_DOUBLE_SIDED, CONTACT_NAMES,  # noqa: F401
-                                      CONTACT_NONE, CONTACT_SINGLE_SIDED, contact_type_of)
+from lapping_sim.core.contact import (  # noqa: F401
+    CONTACT_DOUBLE_SIDED,
+    CONTACT_NAMES,
+    CONTACT_NONE,
+    CONTACT_SINGLE_SIDED,
+    contact_type_of,
+)
 
 
 @dataclass(frozen=True)

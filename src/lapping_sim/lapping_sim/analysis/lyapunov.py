@@ -15,8 +15,8 @@ the autocorrelation drops below 1 - 1/e. For a map (the strobe series) lag 1.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -27,12 +27,15 @@ from lapping_sim.analysis.errors import AnalysisError, InsufficientDataError
 
 MAP_DIMENSION = 4               # embedding dimension for strobe (map) series
 FLOW_DIMENSION = 5              # for sampled flows (x, x', two forcing phases: attractor dim < 2.5)
-MAX_POINTS = 4000               # embedded points used (the most recent); Rosenstein's tests use 1000-5000
+# embedded points used (the most recent); Rosenstein's tests use 1000-5000
+MAX_POINTS = 4000
 LAG_SAMPLES = 1 << 14     # recent samples whose autocorrelation sets the delay (many periods)
-FIT_FRACTION = 0.7              # fit while y(k) < y(0) + FIT_FRACTION (max y - y(0)): before saturation
+# fit while y(k) < y(0) + FIT_FRACTION (max y - y(0)): before saturation
+FIT_FRACTION = 0.7
 HORIZON_PERIODS = 10            # divergence followed for this many mean periods
 MIN_HORIZON = 10                # steps
-MIN_GROWTH = 1.0                # nats; a rise below this over the fit range is not exponential divergence
+# nats; a rise below this over the fit range is not exponential divergence
+MIN_GROWTH = 1.0
 AUTOCORRELATION_DROP = 1.0 - 1.0 / math.e   # Rosenstein et al. (1993): lag where acf < 1 - 1/e
 
 
@@ -55,7 +58,8 @@ class LyapunovEstimate:
 
     @property
     def significant(self) -> bool:
-        """True if the divergence grows by at least MIN_GROWTH nats, i.e. the sign means something."""
+        """True if the divergence grows by at least MIN_GROWTH nats, i.e. the sign means
+        something."""
         return self.growth >= MIN_GROWTH
 
 
@@ -121,7 +125,8 @@ def rosenstein(values: ArrayLike, sample_period: float = 1.0, dimension: int = M
     stride = count('step', step, low=1)
     s = series('series', values, min_length=2)[::stride]
     m, tau = count('dimension', dimension, low=1), count('lag', lag, low=1)
-    period = mean_period(s[-min(s.size, LAG_SAMPLES):])   # the recent part: many periods, a cheap FFT
+    # the recent part: many periods, a cheap FFT
+    period = mean_period(s[-min(s.size, LAG_SAMPLES):])
     w = count('theiler', theiler, low=0) if theiler is not None else max(1, math.ceil(period))
     k_max = (count('horizon', horizon, low=2) if horizon is not None
              else max(MIN_HORIZON, math.ceil(HORIZON_PERIODS * period)))
@@ -180,7 +185,8 @@ def _fit_range(curve: NDArray[np.float64], fit_range: tuple[int, int] | None,
         first, last = fit_range
         if not (isinstance(first, (int, np.integer)) and isinstance(last, (int, np.integer))
                 and 0 <= first < last <= top):
-            raise AnalysisError('fit_range', fit_range, f'must be integers 0 <= first < last <= {top}')
+            raise AnalysisError('fit_range', fit_range,
+                                f'must be integers 0 <= first < last <= {top}')
         return int(first), int(last)
     target = curve[0] + fraction * (curve.max() - curve[0])
     reached = np.flatnonzero(curve >= target)

@@ -17,7 +17,8 @@ from lapping_sim.analysis.errors import AnalysisError
 
 MAX_PERIOD = 16                 # strobes; beyond it a periodic orbit is reported as no period
 RELATIVE_TOLERANCE = 1e-3       # 1, of each coordinate's peak-to-peak range over the window
-ABSOLUTE_TOLERANCE = 1e-6       # same unit as the series (x = delta/b: 1e-6 b = 0.05 nm on the paper's rig)
+# same unit as the series (x = delta/b: 1e-6 b = 0.05 nm on the paper's rig)
+ABSOLUTE_TOLERANCE = 1e-6
 MIN_REPEATS = 3                 # a period n must be seen repeating at least this many times
 
 

@@ -9,8 +9,8 @@ Nothing here imports rclpy.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 from typing import Any
 
 import numpy as np

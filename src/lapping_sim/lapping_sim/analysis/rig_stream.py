@@ -35,7 +35,8 @@ class SequencePairer:
     def add_deflection(self, message: Any) -> SampleChunk | None:
         return self._add(message, self._deflection, self._force, first_is_force=False)
 
-    def _add(self, message: Any, mine: dict, theirs: dict, first_is_force: bool) -> SampleChunk | None:
+    def _add(self, message: Any, mine: dict, theirs: dict,
+             first_is_force: bool) -> SampleChunk | None:
         sequence = int(message.sequence)
         if sequence < self._newest - self.capacity:
             self.restarts += 1

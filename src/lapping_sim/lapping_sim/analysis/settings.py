@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields, replace
+import math
 from typing import Any
 
 from lapping_sim.analysis import lyapunov, period, spectrum, zero_one
 from lapping_sim.analysis.errors import AnalysisError
-
 
 # s of simulated time between verdicts of the analyser node and of lapping-analyse
 REFRESH_PERIOD = 0.5
@@ -20,8 +19,10 @@ class AnalysisSettings:
 
     # Windows.
     window_strobes: int = 1100          # strobes kept in the sliding window (1.68 s at 656.25 Hz)
-    min_strobes: int = 64               # strobes before any settled verdict: (min_repeats + 1) max_period
-    settle_strobes: float = 50.0        # strobe periods after an amplitude change treated as transient
+    # strobes before any settled verdict: (min_repeats + 1) max_period
+    min_strobes: int = 64
+    # strobe periods after an amplitude change treated as transient
+    settle_strobes: float = 50.0
                                         # (>> 1/(zeta w_n) = 0.09 strobes on paper-regimes; chaotic
                                         # transients last longer than the linear e-folding)
     max_samples: int = 1 << 20          # samples kept (memory bound; 8 MB per series)
@@ -31,7 +32,8 @@ class AnalysisSettings:
     max_period: int = period.MAX_PERIOD                     # strobes
     period_relative_tolerance: float = period.RELATIVE_TOLERANCE  # 1, of the attractor's range
     period_absolute_tolerance: float = period.ABSOLUTE_TOLERANCE  # 1 (units of x and x')
-    period_min_repeats: int = period.MIN_REPEATS            # repetitions seen before a period counts
+    # repetitions seen before a period counts
+    period_min_repeats: int = period.MIN_REPEATS
     # 0-1 test (Gottwald & Melbourne 2009) on strobe x.
     zero_one_min_strobes: int = zero_one.MIN_LENGTH         # strobes
     zero_one_c_count: int = zero_one.C_COUNT                # random c values

@@ -12,8 +12,8 @@ broadband motion spreads it over all bins (near 1). The PSD is Welch's
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -21,7 +21,8 @@ from scipy.signal import welch
 
 from lapping_sim.analysis._checks import count, positive, series
 
-SEGMENT = 1024                  # samples per Welch segment (the entropy is normalised by its bin count)
+# samples per Welch segment (the entropy is normalised by its bin count)
+SEGMENT = 1024
 
 
 @dataclass(frozen=True)
@@ -34,7 +35,8 @@ class ForceCharacter:
     spectral_entropy: float     # 1, 0..1 (NaN for a constant force)
 
 
-def spectral_entropy(values: ArrayLike, sample_period: float = 1.0, segment: int = SEGMENT) -> float:
+def spectral_entropy(values: ArrayLike, sample_period: float = 1.0,
+                     segment: int = SEGMENT) -> float:
     """Normalised spectral entropy 0..1 of a signal (Welch PSD); NaN if it has no AC power."""
     s = series('signal', values, min_length=8)
     positive('sample_period', sample_period)

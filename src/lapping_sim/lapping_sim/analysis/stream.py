@@ -10,16 +10,21 @@ problem shows up as an INSUFFICIENT_DATA verdict whose evidence names it.
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from dataclasses import dataclass, field
+import math
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from lapping_sim.analysis.classify import (REGIME_INSUFFICIENT_DATA, REGIME_NAMES, ChunkStats,
-                                           Verdict, classify)
+from lapping_sim.analysis.classify import (
+    REGIME_INSUFFICIENT_DATA,
+    REGIME_NAMES,
+    ChunkStats,
+    Verdict,
+    classify,
+)
 from lapping_sim.analysis.contact import CONTACT_NONE
 from lapping_sim.analysis.settings import DEFAULT_SETTINGS, AnalysisSettings
 
@@ -95,8 +100,9 @@ class SlidingWindow:
         self.strobe_period = math.nan   # s, of the last strobe chunk
         self.clear()
         self.amplitude = math.nan       # N m
-        self.change_time = math.nan     # s, start of the first chunk at the current amplitude
-                                        # (the first chunk seen counts as a change: its past is unknown)
+        # s, start of the first chunk at the current amplitude (the first chunk seen counts as
+        # a change: its past is unknown)
+        self.change_time = math.nan
 
     def note(self, problem: str) -> None:
         """Keep a problem for the next verdict's evidence (the first MAX_PROBLEMS; the rest
@@ -156,7 +162,8 @@ class SlidingWindow:
         if math.isfinite(self._next_stamp) and stamp < self._next_stamp - 0.5 * dt:
             self._restart(stamp - dt, float(chunk.amplitude),
                           f'sample chunk {chunk.sequence}: time went back from '
-                          f'{self._next_stamp:.6g} s to {stamp:.6g} s (rig reset?), window restarted')
+                          f'{self._next_stamp:.6g} s to {stamp:.6g} s (rig reset?), '
+                          'window restarted')
         elif not _same(chunk.amplitude, self.amplitude):
             # strobes of the new amplitude may have arrived first: keep those after its settle time
             self._blocks.clear()
@@ -199,7 +206,8 @@ class SlidingWindow:
             self.strobe_period = period
             return True
         first_time = float(chunk.first_strobe_time)
-        if math.isfinite(self._next_strobe_time) and first_time < self._next_strobe_time - 0.5 * period:
+        if (math.isfinite(self._next_strobe_time)
+                and first_time < self._next_strobe_time - 0.5 * period):
             self._restart(first_time - period, self.amplitude,
                           f'strobe chunk {chunk.sequence}: time went back from '
                           f'{self._next_strobe_time:.6g} s to {first_time:.6g} s (rig reset?), '
@@ -428,7 +436,8 @@ def _strobe_problem(chunk: Any) -> str:
             return f'strobe_period = {chunk.strobe_period!r} must be finite and > 0 s'
         x = np.asarray(chunk.x, dtype=np.float64).reshape(-1)
         v = np.asarray(chunk.x_dot, dtype=np.float64).reshape(-1)
-        if x.size and not (_number(chunk.first_strobe_time) and math.isfinite(chunk.first_strobe_time)):
+        if x.size and not (_number(chunk.first_strobe_time)
+                           and math.isfinite(chunk.first_strobe_time)):
             return f'first_strobe_time = {chunk.first_strobe_time!r} is not a finite time'
     except (AttributeError, TypeError, ValueError) as error:
         return f'malformed ({error})'

@@ -16,8 +16,8 @@ M_c is computed for all lags at once from FFT autocorrelations.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -25,7 +25,8 @@ from numpy.typing import ArrayLike, NDArray
 from lapping_sim.analysis._checks import count, series
 from lapping_sim.analysis.errors import AnalysisError
 
-MIN_LENGTH = 1000               # points; Gottwald & Melbourne (2009) work with N >= 1000 (their figures use 2000+)
+# points; Gottwald & Melbourne (2009) work with N >= 1000 (their figures use 2000+)
+MIN_LENGTH = 1000
 C_COUNT = 100                   # random c values, as in Gottwald & Melbourne (2009)
 C_LOW = math.pi / 5             # c range avoiding the resonances at c = 0 and c = pi (ibid.)
 C_HIGH = 4 * math.pi / 5
@@ -84,14 +85,16 @@ def zero_one_k(phi: ArrayLike, **options: object) -> float:
     return zero_one_test(phi, **options).k  # type: ignore[arg-type]
 
 
-def _k_correlation(phi: NDArray[np.float64], c: NDArray[np.float64], lags: int) -> NDArray[np.float64]:
+def _k_correlation(phi: NDArray[np.float64], c: NDArray[np.float64],
+                   lags: int) -> NDArray[np.float64]:
     n = phi.size
     j = np.arange(1, n + 1)
     z = np.cumsum(phi[None, :] * np.exp(1j * np.outer(c, j)), axis=1)    # p + i q, (n_c, N)
     size = 1 << (2 * n - 1).bit_length()
     spectrum = np.fft.fft(z, size, axis=1)
     cross = np.fft.ifft(spectrum * np.conj(spectrum), axis=1)[:, 1:lags + 1].real
-    power = np.cumsum(np.abs(z) ** 2, axis=1)                             # S[m] = sum_{j<=m+1} |z_j|^2
+    # S[m] = sum_{j<=m+1} |z_j|^2
+    power = np.cumsum(np.abs(z) ** 2, axis=1)
     shift = np.arange(1, lags + 1)
     head = power[:, n - 1 - shift]                                       # sum_{j=1}^{N-n} |z_j|^2
     tail = power[:, n - 1:n] - power[:, shift - 1]                       # sum_{j=n+1}^{N} |z_j|^2

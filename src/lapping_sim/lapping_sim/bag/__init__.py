@@ -6,12 +6,20 @@ never analysis, rclpy or any ROS message package. The recorder node feeds it the
 bytes it receives.
 """
 
-from lapping_sim.bag.errors import (BagConfigError, BagContentError, BagError, BagExistsError,
-                                    BagFormatError, BagPathError, BagWriteError, CdrError,
-                                    DefinitionNotFoundError)
+from lapping_sim.bag.errors import (
+                                    BagConfigError,
+                                    BagContentError,
+                                    BagError,
+                                    BagExistsError,
+                                    BagFormatError,
+                                    BagPathError,
+                                    BagWriteError,
+                                    CdrError,
+                                    DefinitionNotFoundError,
+)
 from lapping_sim.bag.metadata import BagMetadata, FileInfo, TopicInfo
 from lapping_sim.bag.writer import BagWriter
 
-__all__ = ['BagConfigError', 'BagContentError', 'BagError', 'BagExistsError', 'BagFormatError', 'BagMetadata',
-           'BagPathError', 'BagWriteError', 'BagWriter', 'CdrError', 'DefinitionNotFoundError',
-           'FileInfo', 'TopicInfo']
+__all__ = ['BagConfigError', 'BagContentError', 'BagError', 'BagExistsError', 'BagFormatError',
+           'BagMetadata', 'BagPathError', 'BagWriteError', 'BagWriter', 'CdrError',
+           'DefinitionNotFoundError', 'FileInfo', 'TopicInfo']

@@ -32,9 +32,9 @@ stores in each file's ``rosbag2`` metadata record (key ``serialized_metadata``),
 which is where rosbag2 reads the metadata version when it opens a file.
 """
 
+from dataclasses import dataclass, field
 import os
 import tempfile
-from dataclasses import dataclass, field
 
 import yaml
 
@@ -102,7 +102,7 @@ class BagMetadata:
     storage_identifier: str = 'mcap'
     compression_format: str = ''
     compression_mode: str = ''
-    custom_data: dict = None
+    custom_data: dict | None = None
 
     @property
     def message_count(self):

@@ -10,14 +10,14 @@ fresh ``rosbag2`` metadata record. metadata.yaml is then rewritten from the file
 """
 
 import dataclasses
-import os
 from dataclasses import dataclass, field
+import os
 
-import yaml
 from mcap.exceptions import McapError
 from mcap.records import Attachment, Channel, Chunk, DataEnd, Footer, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
+import yaml
 
 from lapping_sim.bag.errors import BagError, BagFormatError, BagPathError
 from lapping_sim.bag.metadata import BagMetadata, FileInfo, TopicInfo
@@ -206,7 +206,7 @@ def recover(path, log=print):
                 os.unlink(tmp)
             salvage = _Salvage(full, tmp)
 
-            def bag_metadata_for(file_info, topics):
+            def bag_metadata_for(file_info, topics, salvage=salvage):   # called in this pass
                 merged = {k: dataclasses.replace(v) for k, v in meta.topics.items()}
                 _merge(merged, topics)
                 return BagMetadata(files=list(meta.files) + [file_info], topics=merged,

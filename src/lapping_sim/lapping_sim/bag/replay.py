@@ -7,15 +7,21 @@ Every failure is a BagError (bag.errors) whose message says which bag and why.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 import os
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from lapping_sim.bag.errors import (BagContentError, BagError, BagFormatError, BagPathError,
-                                    DefinitionNotFoundError)
+from lapping_sim.bag.errors import (
+    BagContentError,
+    BagError,
+    BagFormatError,
+    BagPathError,
+    DefinitionNotFoundError,
+)
 from lapping_sim.interface import RIG_DATA_TOPICS
 
 PACKAGE = 'lapping_msgs'
@@ -31,7 +37,8 @@ def message_dir() -> Path:
     source = Path(__file__).resolve().parents[3] / PACKAGE / 'msg'
     if source.is_dir():
         return source
-    raise DefinitionNotFoundError(f'cannot find the {PACKAGE} .msg files (build the workspace or source env.sh)')
+    raise DefinitionNotFoundError(f'cannot find the {PACKAGE} .msg files (build the workspace '
+                                  'or source env.sh)')
 
 
 def typestore() -> Any:
@@ -62,4 +69,5 @@ def read_messages(bag: str | Path, topics: set[str]) -> Iterator[tuple[str, int,
         raise
     except Exception as error:   # rosbags raises many kinds for damaged or foreign files
         raise BagFormatError(f'cannot read bag {str(path)!r}: {type(error).__name__}: {error} '
-                       f'(a bag whose recorder died can be repaired with lapping-bag recover)') from None
+                             '(a bag whose recorder died can be repaired with lapping-bag '
+                             'recover)') from None

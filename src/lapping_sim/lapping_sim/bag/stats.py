@@ -11,8 +11,8 @@ on a steady clock the caller passes in (seconds), from the last message or,
 before any, from when the topic was added.
 """
 
-import math
 from dataclasses import dataclass
+import math
 
 from lapping_sim.bag.cdr import header_sequence
 from lapping_sim.bag.errors import CdrError
@@ -26,8 +26,8 @@ class TopicCounter:
     received: int = 0
     missed: int = 0
     restarts: int = 0
-    first: int = None
-    last: int = None
+    first: int | None = None
+    last: int | None = None
     since: float = math.nan       # s, steady: when the topic was added
     last_seen: float = math.nan   # s, steady: when its last message came
     source: object = None         # the publisher of the last message, when known

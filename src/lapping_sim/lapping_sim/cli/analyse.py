@@ -8,11 +8,11 @@ per amplitude segment: its final (settled) verdict.
 from __future__ import annotations
 
 import argparse
+from dataclasses import asdict, dataclass, field
 import json
 import math
-import sys
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
+import sys
 
 import numpy as np
 
@@ -91,14 +91,15 @@ def rows(segments: list[Segment]) -> list[dict]:
             'contact': v.contact_name if v else 'unknown',
             'lyapunov_exponent': v.lyapunov_exponent if v else math.nan,
             'zero_one_k': v.zero_one_k if v else math.nan,
-            'peak_force': v.peak_force if v else math.nan, 'rms_force': v.rms_force if v else math.nan,
+            'peak_force': v.peak_force if v else math.nan,
+            'rms_force': v.rms_force if v else math.nan,
             'confidence': v.confidence if v else 0.0, 'evidence': v.evidence if v else ''})
     return table
 
 
 def print_table(table: list[dict]) -> None:
-    header = (f'{"time span (s)":>17} {"T_a (N m)":>9} {"regime":<22} {"period":>6} {"contact":<13} '
-              f'{"Lyapunov (1/s)":>14} {"K":>5} {"peak (N)":>9} {"RMS (N)":>8}')
+    header = (f'{"time span (s)":>17} {"T_a (N m)":>9} {"regime":<22} {"period":>6} '
+              f'{"contact":<13} {"Lyapunov (1/s)":>14} {"K":>5} {"peak (N)":>9} {"RMS (N)":>8}')
     print(header)
     print('-' * len(header))
     for r in table:

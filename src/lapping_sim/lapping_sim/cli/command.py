@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Callable
+import sys
 
 
 def run_command(prog: str, command: Callable[[], int], errors: tuple[type[BaseException], ...],

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import matplotlib
 import numpy as np
@@ -25,7 +25,8 @@ def plot_runs(runs: Sequence, path: str | Path, title: str = '') -> Path:
         row[0].plot(a['x'], a['x_dot'], lw=0.15, color='tab:blue')
         for edge in (-1, 1):
             row[0].axvline(edge, color='grey', lw=0.8, ls='--')
-        row[0].set(xlabel='x = delta / b', ylabel="x' (d x / d tau)", title=f'phase portrait, {label}')
+        row[0].set(xlabel='x = delta / b', ylabel="x' (d x / d tau)",
+                   title=f'phase portrait, {label}')
         row[1].plot(a['strobe_x'], a['strobe_x_dot'], '.', ms=2, color='tab:red')
         row[1].set(xlabel='x at strobe', ylabel="x' at strobe",
                    title=f'Poincare map ({len(a["strobe_x"])} strobes)')
@@ -45,7 +46,8 @@ def _at_least(ax, xs, ys, span: float) -> None:
     """Keep a point-like Poincare map from being blown up to round-off scale."""
     if len(xs):
         for values, setter in ((xs, ax.set_xlim), (ys, ax.set_ylim)):
-            middle, half = (values.max() + values.min()) / 2, max(np.ptp(values) / 2 * 1.1, span / 2)
+            middle = (values.max() + values.min()) / 2
+            half = max(np.ptp(values) / 2 * 1.1, span / 2)
             setter(middle - half, middle + half)
 
 
@@ -68,13 +70,17 @@ def plot_analysis(segments: Sequence, verdicts: Sequence, directory: str | Path)
             ax[0].plot(x, rate, lw=0.15)
             for edge in (-1, 1):
                 ax[0].axvline(edge, color='grey', lw=0.8, ls='--')
-        ax[0].set(xlabel='x = delta / b', ylabel='d delta / dt (m/s)', title=f'phase portrait, {regime}')
+        ax[0].set(xlabel='x = delta / b', ylabel='d delta / dt (m/s)',
+                  title=f'phase portrait, {regime}')
         ax[1].plot(px, pv, '.', ms=2, color='tab:red')
         _at_least(ax[1], px, pv, span=0.1)
-        ax[1].set(xlabel='x at strobe', ylabel="x' at strobe", title=f'Poincare map ({px.size} strobes)')
+        ax[1].set(xlabel='x at strobe', ylabel="x' at strobe",
+                  title=f'Poincare map ({px.size} strobes)')
         window = force[-int(FORCE_WINDOW_SECONDS / s.sample_period):] if force.size else force
-        ax[2].plot(1e3 * s.sample_period * np.arange(window.size), window, lw=0.6, color='tab:green')
-        ax[2].set(xlabel='time in the last 5 ms (ms)', ylabel='lapping force (N)', title='force history')
+        ax[2].plot(1e3 * s.sample_period * np.arange(window.size), window, lw=0.6,
+                   color='tab:green')
+        ax[2].set(xlabel='time in the last 5 ms (ms)', ylabel='lapping force (N)',
+                  title='force history')
         if force.size > 256:
             freq, psd = welch(force - force.mean(), fs=1 / s.sample_period, nperseg=4096)
             ax[3].semilogy(freq / 1e3, psd + 1e-300, lw=0.7)
@@ -115,15 +121,16 @@ def plot_sweep(points: Sequence, path: str | Path, title: str = '') -> Path:
     for direction, colour in (('up', 'tab:blue'), ('down', 'tab:orange')):
         branch = [p for p in points if p.direction == direction]
         for p in branch:
-            top.plot(np.full(p.strobe_x.size, p.amplitude), p.strobe_x, '.', ms=1.5, color=colour, alpha=0.5)
+            top.plot(np.full(p.strobe_x.size, p.amplitude), p.strobe_x, '.', ms=1.5, color=colour,
+                     alpha=0.5)
         middle.plot([p.amplitude for p in branch], [p.tangent_lyapunov for p in branch], '-',
                     color=colour, label=f'tangent dynamics, sweep {direction}')
         middle.plot([p.amplitude for p in branch], [p.data_lyapunov for p in branch], '.',
                     color=colour, label=f'from data, sweep {direction}')
         row = 0 if direction == 'up' else 1
         for p in branch:
-            strip.add_patch(plt.Rectangle((p.amplitude - 0.5 * _spacing(points), row), _spacing(points),
-                                          1, color=REGIME_COLOURS[p.regime]))
+            strip.add_patch(plt.Rectangle((p.amplitude - 0.5 * _spacing(points), row),
+                                          _spacing(points), 1, color=REGIME_COLOURS[p.regime]))
     top.set(ylabel='x at strobe', title=title or 'bifurcation diagram (one mesh cycle strobe)')
     for edge in (-1, 1):
         top.axhline(edge, color='grey', lw=0.6, ls='--')
@@ -175,7 +182,8 @@ def plot_map(rows: Sequence[dict], study, line: Sequence[tuple], path: str | Pat
     marks, names = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles=[plt.Rectangle((0, 0), 1, 1, color=c) for c in REGIME_COLOURS] + marks,
                labels=REGIME_LABELS + names, ncol=4, fontsize=9, loc='lower center')
-    fig.suptitle((title + '\n' if title else '') + 'regimes (colour), peak force (black contours, N), '
+    fig.suptitle((title + '\n' if title else '')
+                 + 'regimes (colour), peak force (black contours, N), '
                  'tangent Lyapunov exponent = 0 (white dashes),\noperating line: for each y the '
                  'largest x with periodic impacts below the first point beyond the onset of chaos',
                  fontsize=10)

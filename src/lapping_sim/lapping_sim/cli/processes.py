@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 import signal
 import subprocess
 import time
-from pathlib import Path
 
 from lapping_sim.errors import LappingError
 
@@ -24,7 +24,8 @@ def find_executable(package: str, executable: str) -> Path:
             if not os.access(path, os.X_OK):
                 raise LaunchError(f'package {package!r} has no executable {executable!r} ({path})')
             return path
-    raise LaunchError(f'package {package!r} not found on AMENT_PREFIX_PATH (source launch_scripts/env.sh)')
+    raise LaunchError(f'package {package!r} not found on AMENT_PREFIX_PATH '
+                      '(source launch_scripts/env.sh)')
 
 
 class ProcessGroup:
@@ -35,11 +36,13 @@ class ProcessGroup:
         self.log_dir.mkdir(parents=True, exist_ok=True)
         self.processes: dict[str, subprocess.Popen] = {}
 
-    def start(self, name: str, executable: str, *ros_args: str, package: str = 'lapping_sim') -> subprocess.Popen:
+    def start(self, name: str, executable: str, *ros_args: str,
+              package: str = 'lapping_sim') -> subprocess.Popen:
         path = find_executable(package, executable)
         log = open(self.log_dir / f'{name}.log', 'w')
         process = subprocess.Popen([str(path), '--ros-args', *ros_args], stdout=log,
-                                   stderr=subprocess.STDOUT, env=dict(os.environ, PYTHONUNBUFFERED='1'))
+                                   stderr=subprocess.STDOUT,
+                                   env=dict(os.environ, PYTHONUNBUFFERED='1'))
         log.close()
         self.processes[name] = process
         with open(self.log_dir / 'pids.txt', 'a') as pids:   # for whoever must check on them

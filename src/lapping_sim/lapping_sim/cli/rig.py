@@ -8,20 +8,19 @@ plots written.
 from __future__ import annotations
 
 import argparse
+from datetime import datetime
 import json
+from pathlib import Path
 import signal
 import sys
 import time
-from datetime import datetime
-from pathlib import Path
 
 from lapping_sim.analysis.settings import REFRESH_PERIOD
 from lapping_sim.bag.errors import BagError
 from lapping_sim.cli import analyse as offline
 from lapping_sim.cli.command import run_command
 from lapping_sim.cli.processes import LaunchError, ProcessGroup
-from lapping_sim.control.scenario import (DEFAULT_SCENARIO, ScenarioError, load_schedule,
-                                          schedule_of)
+from lapping_sim.control.scenario import DEFAULT_SCENARIO, ScenarioError, load_schedule, schedule_of
 from lapping_sim.core.presets import DEFAULT_PRESET, preset_names
 from lapping_sim.ros.rig_monitor import FinishError, Monitor
 
@@ -69,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
                 + f' at {args.real_time_factor:g}x real time', flush=True)
             schedule_file = output / 'schedule.yaml'
             schedule_file.write_text(json.dumps({'steps': [vars(s) for s in schedule.steps]}))
-            processes.start('scenario_player', 'scenario_player', '-p', f'schedule:={schedule_file}')
+            processes.start('scenario_player', 'scenario_player',
+                            '-p', f'schedule:={schedule_file}')
             finished = processes.wait('scenario_player', schedule.duration / args.real_time_factor
                                       + args.timeout, watch)
         if finished:   # the source stops first: the bag and the analyser end where it did
@@ -87,7 +87,8 @@ def run(args: argparse.Namespace) -> int:
     print('\noffline analysis of the bag (lapping-analyse):')
     offline.print_table(table)
     (output / 'analysis.json').write_text(json.dumps(offline.json_safe(
-        {'bag': str(bag), 'segments': table, 'live_regimes': [v.regime_name for v in monitor.verdicts]}),
+        {'bag': str(bag), 'segments': table,
+         'live_regimes': [v.regime_name for v in monitor.verdicts]}),
         indent=1))
     from lapping_sim.cli.plots import plot_analysis
     plots = plot_analysis(segments, verdicts, output / 'plots')

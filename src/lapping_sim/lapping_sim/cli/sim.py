@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
+import sys
 
 import numpy as np
 
@@ -83,14 +83,15 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     points = sweep_points(outcome.rows, out)
     np.savez_compressed(out / 'sweep.npz', **{
         name: np.array([getattr(p, name) for p in points])
-        for name in ('amplitude', 'direction', 'tangent_lyapunov', 'data_lyapunov', 'regime', 'period',
-                     'evidence')},
+        for name in ('amplitude', 'direction', 'tangent_lyapunov', 'data_lyapunov', 'regime',
+                     'period', 'evidence')},
         strobe_x=np.array([p.strobe_x for p in points], dtype=object))
     ordered = ([p for p in points if p.direction == 'up']
                + [p for p in points if p.direction == 'down'][::-1])
     for p in ordered:
-        print(f'{p.direction:>4} T_a={p.amplitude:7.3f} N m  {p.regime_name:<18} period {p.period:<3} '
-              f'contact {p.contact_name:<13} tangent {p.tangent_lyapunov:+9.4g} 1/s '
+        print(f'{p.direction:>4} T_a={p.amplitude:7.3f} N m  {p.regime_name:<18} '
+              f'period {p.period:<3} contact {p.contact_name:<13} '
+              f'tangent {p.tangent_lyapunov:+9.4g} 1/s '
               f'data {p.data_lyapunov:+9.4g} 1/s  ({p.evidence})')
     print(f'plot: {plot_sweep(points, out / "sweep.png", f"{args.preset}: bifurcation sweep")}')
     print(f'data: {out / "sweep.npz"}, table: {out / "points.csv"} '
@@ -101,8 +102,13 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 def cmd_map(args: argparse.Namespace) -> int:
     from lapping_sim.cli.plots import plot_map
     from lapping_sim.studies.axes import parse_axis
-    from lapping_sim.studies.map import (DIRECTIONS, Study, operating_line, run_study,
-                                         write_operating_line)
+    from lapping_sim.studies.map import (
+        DIRECTIONS,
+        Study,
+        operating_line,
+        run_study,
+        write_operating_line,
+    )
     params = rig_from(args).params
     study = Study(params, parse_axis(args.x, '--x'), parse_axis(args.y, '--y'),
                   DIRECTIONS[args.direction], args.settle, args.window)
@@ -116,7 +122,8 @@ def cmd_map(args: argparse.Namespace) -> int:
     for y_value, x_value in line:
         print(f'operating line: {study.y.name} = {y_value:g} -> {study.x.name} = {x_value:g}')
     print(f'operating line: {write_operating_line(out / "operating_line.csv", study, line)}')
-    print(f'table: {out / "points.csv"} ({outcome.computed} rows computed, {outcome.reused} reused)')
+    print(f'table: {out / "points.csv"} ({outcome.computed} rows computed, '
+          f'{outcome.reused} reused)')
     print(f'plot: {figure}')
     return 0
 
@@ -164,36 +171,42 @@ def _rig_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--transient', type=float, default=0.1,
                         help='simulated seconds integrated and discarded first (default 0.1)')
     parser.add_argument('--sample-rate', type=float, default=1e6,
-                        help='samples per simulated second kept (default 1e6; the step rate caps it)')
+                        help='samples per simulated second kept (default 1e6; the step rate '
+                             'caps it)')
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog='lapping-sim', description=__doc__)
     sub = parser.add_subparsers(dest='command', required=True)
     p = sub.add_parser('simulate', help='integrate one amplitude and save arrays',
-                       description='Integrate the rig at one ultrasonic amplitude; print a summary.')
+                       description='Integrate the rig at one ultrasonic amplitude; print a '
+                                   'summary.')
     _rig_options(p)
     p.add_argument('--amplitude', type=float, required=True, help='T_a, N m')
     p.add_argument('--duration', type=float, required=True, help='simulated seconds kept')
-    p.add_argument('--out', help='write arrays to this .npz (time, deflection, deflection_rate, force, '
-                                 'x, x_dot, strobe_time, strobe_x, strobe_x_dot)')
-    p.add_argument('--plot', help='write phase portrait, Poincare map and force history to this PNG')
+    p.add_argument('--out', help='write arrays to this .npz (time, deflection, deflection_rate, '
+                                 'force, x, x_dot, strobe_time, strobe_x, strobe_x_dot)')
+    p.add_argument('--plot', help='write phase portrait, Poincare map and force history to this '
+                                  'PNG')
     p.set_defaults(func=cmd_simulate)
     p = sub.add_parser('demo', help='the default scenario: the paper\'s three amplitudes',
                        description='Run the default scenario offline and print what was found.')
     _rig_options(p)
     p.add_argument('--amplitudes', type=float, nargs='+', default=list(DEFAULT_SCENARIO),
                    help='T_a values, N m (default 0 10 16.5)')
-    p.add_argument('--duration', type=float, default=0.2, help='simulated seconds kept per amplitude')
+    p.add_argument('--duration', type=float, default=0.2,
+                   help='simulated seconds kept per amplitude')
     p.add_argument('--plot-dir', help='write scenario.png here')
     p.set_defaults(func=cmd_demo)
     p = sub.add_parser('sweep', help='bifurcation sweep over T_a, classified point by point',
-                       description='Sweep T_a up and down (continuing the state) on the study engine '
-                                   '(Dask), classify each point by the cheapest evidence that decides '
-                                   '(else the analyser\'s algorithm); write points.csv, sweep.png and '
-                                   'sweep.npz. Rerunning the same command computes only what is missing.')
+                       description='Sweep T_a up and down (continuing the state) on the study '
+                                   'engine (Dask), classify each point by the cheapest evidence '
+                                   'that decides (else the analyser\'s algorithm); write '
+                                   'points.csv, sweep.png and sweep.npz. Rerunning the same '
+                                   'command computes only what is missing.')
     _rig_options(p)
-    p.add_argument('--amplitude', default='0:20:0.1', help='start:stop:step in N m (default 0:20:0.1)')
+    p.add_argument('--amplitude', default='0:20:0.1',
+                   help='start:stop:step in N m (default 0:20:0.1)')
     p.add_argument('--window', type=float, default=1.7,
                    help='simulated seconds analysed where the quick evidence does not decide')
     p.add_argument('--out', default='sweep', help='output directory (default ./sweep)')
@@ -201,9 +214,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_sweep)
     p = sub.add_parser('map', help='operating map: the regime over two rig parameters, on Dask',
                        description='The regime over any two rig parameters (--x, --y), each row a '
-                                   'continuation along x carrying the state, one row per Dask task. '
-                                   'Writes points.csv (appended as rows finish; a rerun computes '
-                                   'only what is missing) and map.png with the operating line.')
+                                   'continuation along x carrying the state, one row per Dask '
+                                   'task. Writes points.csv (appended as rows finish; a rerun '
+                                   'computes only what is missing) and map.png with the operating '
+                                   'line.')
     parameter_options(p)
     names = ', '.join(numeric_parameters())
     p.add_argument('--x', metavar='NAME=START:STOP:COUNT', default=DEFAULT_MAP_X,

@@ -19,8 +19,8 @@ every decision of the controller node, which only does the ROS input and output
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Any
 
 from lapping_sim.control.search import UNSETTLED
@@ -181,7 +181,8 @@ class Settled:
     amplitude: float   # N m, to command
     verified: bool     # periodic impacts there, as the rig ended up
     text: str          # 'settled on T_a = ... (regime ..., peak force ... N, RMS ... N)'
-    line: str          # the stdout line: 'controller: settled amplitude=X regime=... probes=N: text'
+    # the stdout line: 'controller: settled amplitude=X regime=... probes=N: text'
+    line: str
 
 
 def settle_report(search: Any, forces: ForceLog, decided: dict[float, Decided],

@@ -51,7 +51,8 @@ def run_offline(settings: SearchSettings = SearchSettings(), params: RigParamete
     stream = RigStream(Analyser(1.0 / params.mesh_frequency,
                                 AnalysisSettings(backlash=params.backlash)), refresh_period)
     run = OfflineRun(ControlLoop(AmplitudeSearch(settings), refresh_period), rig)
-    loop, strobe_sequence, action = run.loop, 0, PROBE
+    loop, strobe_sequence = run.loop, 0
+    action: str | None = PROBE
     while action != DONE and rig.time < max_seconds:
         rig.amplitude = loop.search.current
         for _ in range(loop.batch(max_chunks_per_step)):

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from pathlib import Path
 
 import yaml
@@ -72,7 +72,8 @@ def _step(path: object, index: int, item: object) -> Step:
     try:
         amplitude, duration = float(item['amplitude']), float(item['duration'])
     except (TypeError, ValueError):
-        raise ScenarioError(f'{where}: amplitude and duration must be numbers, got {item!r}') from None
+        raise ScenarioError(f'{where}: amplitude and duration must be numbers, '
+                            f'got {item!r}') from None
     if not (math.isfinite(amplitude) and amplitude >= 0):
         raise ScenarioError(f'{where}: amplitude {amplitude!r} must be finite and >= 0 N m')
     if not (math.isfinite(duration) and duration > 0):

@@ -1,4 +1,5 @@
-"""AmplitudeSearch: the largest ultrasonic amplitude T_a whose motion is still periodic with impacts.
+"""AmplitudeSearch: the largest ultrasonic amplitude T_a whose motion is still periodic with
+impacts.
 
 The operating point sought is the one the paper's section 3 recommends: the
 largest T_a that keeps the motion periodic with impacts, just below the onset
@@ -35,13 +36,19 @@ same probe sequence, bit for bit.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, fields, replace
+import math
 from typing import Any
 
-from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_INSUFFICIENT_DATA, REGIME_NAMES,
-                                           REGIME_NO_SEPARATION, REGIME_PERIODIC_IMPACTS,
-                                           REGIME_QUASI_PERIODIC, REGIME_TRANSIENT)
+from lapping_sim.analysis.classify import (
+    REGIME_CHAOTIC,
+    REGIME_INSUFFICIENT_DATA,
+    REGIME_NAMES,
+    REGIME_NO_SEPARATION,
+    REGIME_PERIODIC_IMPACTS,
+    REGIME_QUASI_PERIODIC,
+    REGIME_TRANSIENT,
+)
 from lapping_sim.core.errors import ParameterError
 
 # Descriptions (with units) of the SearchSettings fields, for node parameters and --help.
@@ -105,8 +112,9 @@ class SearchSettings:
         """From ROS parameter values: an integer given for an N m setting (-p tolerance:=1) is
         taken as that float."""
         floats = {f.name for f in fields(cls) if isinstance(f.default, float)}
-        return cls(**{k: float(v) if k in floats and type(v) is int else v
-                      for k, v in values.items()})
+        settings: dict[str, Any] = {k: float(v) if k in floats and type(v) is int else v
+                                    for k, v in values.items()}
+        return cls(**settings)
 
 
 @dataclass(frozen=True)
@@ -179,6 +187,7 @@ class AmplitudeSearch:
         self._unsettled += 1
         if regime in UNSETTLED and self._unsettled < self.settings.max_unsettled:
             return
+        assert self.current is not None   # not done: an amplitude is being probed
         probe = Probe(self.current, regime, self._unsettled, self.phase)
         self.history.append(probe)
         self._unsettled = 0
@@ -222,6 +231,7 @@ class AmplitudeSearch:
             self.upper = probe.amplitude
         else:
             self.lower = probe.amplitude
+        assert self.lower is not None   # bisecting: the confirmed periodic amplitude below
         self._bisect_from(self.lower)
 
     def _bisect_from(self, lower: float) -> None:

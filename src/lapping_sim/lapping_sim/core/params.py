@@ -9,10 +9,11 @@ member 2 the brake torque T_l. Beware the table's own labels: it calls J1 the
 
 from __future__ import annotations
 
-import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from fractions import Fraction
-from typing import Any, Mapping
+import math
+from typing import Any
 
 from lapping_sim.core.errors import ParameterError
 
@@ -45,8 +46,10 @@ def _spec(default: Any, unit: str, description: str, *, low: float | None = None
 class RigParameters:
     """Dimensional rig parameters (SI units), validated on construction."""
 
-    teeth_1: int = _spec(32, '1', 'z1: teeth of member 1 (the table\'s "gear" line)', low=1, high=500)
-    teeth_2: int = _spec(25, '1', 'z2: teeth of member 2 (the table\'s "pinion" line)', low=1, high=500)
+    teeth_1: int = _spec(32, '1', 'z1: teeth of member 1 (the table\'s "gear" line)',
+                         low=1, high=500)
+    teeth_2: int = _spec(25, '1', 'z2: teeth of member 2 (the table\'s "pinion" line)',
+                         low=1, high=500)
     damping_ratio: float = _spec(0.04, '1', 'zeta: mesh damping ratio', low=0.0, high=1.0)
     mesh_stiffness: float = _spec(31.2e6, 'N/m', 'k_m: average mesh stiffness',
                                   low=0.0, low_open=True, high=1e12)
@@ -60,7 +63,8 @@ class RigParameters:
                       low=0.0, low_open=True, high=1e4)
     j2: float = _spec(0.0036, 'kg m^2', 'J2: polar inertia of member 2 with its shaft',
                       low=0.0, low_open=True, high=1e4)
-    mean_torque: float = _spec(4.0, 'N m', 'T_m: mean drive torque on member 1 (brake T_l = T_m r2/r1)',
+    mean_torque: float = _spec(4.0, 'N m',
+                               'T_m: mean drive torque on member 1 (brake T_l = T_m r2/r1)',
                                low=0.0, high=1e5)
     ultrasonic_frequency: float = _spec(21e3, 'Hz', 'f_a: frequency of the ultrasonic torque',
                                         low=0.0, low_open=True, high=1e6)
@@ -68,7 +72,8 @@ class RigParameters:
                                         low=0.0, high=1e5)
     te_kind: str = _spec('sine', '', 'shape of the static transmission error e(t) per mesh cycle',
                          choices=TE_KINDS)
-    te_amplitude: float = _spec(2.5e-6, 'm', 'amplitude of e(t) (peak, e spans -a..a)', low=0.0, high=1e-2)
+    te_amplitude: float = _spec(2.5e-6, 'm', 'amplitude of e(t) (peak, e spans -a..a)',
+                                low=0.0, high=1e-2)
     mesh_frequency: float = _spec(200.0, 'Hz', 'f_e: tooth mesh frequency (the TE period)',
                                   low=0.0, low_open=True, high=1e6)
     steps_per_period: int = _spec(100, '1', 'RK4 steps per shortest excitation or natural period',
@@ -156,7 +161,8 @@ def _check(name: str, value: Any, annotation: Any, meta: Mapping[str, Any]) -> N
     low, high, unit = meta['low'], meta['high'], meta['unit']
     unit = '' if unit in ('', '1') else f' {unit}'
     if low is not None and (value <= low if meta['low_open'] else value < low):
-        raise ParameterError(name, value, f'must be {">" if meta["low_open"] else ">="} {low:g}{unit}')
+        raise ParameterError(name, value,
+                             f'must be {">" if meta["low_open"] else ">="} {low:g}{unit}')
     if high is not None and value > high:
         raise ParameterError(name, value, f'must be <= {high:g}{unit}')
 
@@ -168,7 +174,8 @@ def commensurate_ratio(ultrasonic_frequency: float, mesh_frequency: float) -> Fr
     if fraction == 0 or abs(float(fraction) - ratio) > 1e-9 * ratio:
         raise ParameterError('poincare_section', 'common',
                              f'f_a/f_e = {ratio:.12g} has no common period within '
-                             f'{MAX_MESH_CYCLES_PER_STROBE} mesh cycles (choose mesh or ultrasonic)')
+                             f'{MAX_MESH_CYCLES_PER_STROBE} mesh cycles '
+                             '(choose mesh or ultrasonic)')
     return fraction
 
 
@@ -206,16 +213,17 @@ MAX_STEP_RATE = 1e10   # steps per simulated second
 
 
 def derive(p: RigParameters) -> Derived:
-    """The paper's derived quantities; ParameterError if the rig is degenerate (see check_runnable)."""
+    """The paper's derived quantities; ParameterError if the rig is degenerate (see
+    check_runnable)."""
     m_eq = p.j1 * p.j2 / (p.j1 * p.r2 ** 2 + p.j2 * p.r1 ** 2)
     force_scale = p.backlash * p.mesh_stiffness
     if not (math.isfinite(m_eq) and m_eq > 0):
         raise ParameterError('j1', p.j1, f'with j2 = {p.j2!r} kg m^2, r1 and r2 the equivalent '
                                          f'mass m_eq = {m_eq!r} kg is not a positive finite number')
     if not (math.isfinite(force_scale) and force_scale > 0):
-        raise ParameterError('backlash', p.backlash, f'with mesh_stiffness = {p.mesh_stiffness!r} '
-                                                     f'N/m the force scale b k_m = {force_scale!r} N '
-                                                     'is not a positive finite number')
+        raise ParameterError('backlash', p.backlash,
+                             f'with mesh_stiffness = {p.mesh_stiffness!r} N/m the force scale '
+                             f'b k_m = {force_scale!r} N is not a positive finite number')
     w_n = math.sqrt(p.mesh_stiffness / m_eq)
     share_1 = p.j2 * p.r1 ** 2 / (p.j1 * p.r2 ** 2 + p.j2 * p.r1 ** 2)
     if p.poincare_section == 'common':
@@ -253,15 +261,17 @@ def check_runnable(p: RigParameters, d: Derived) -> Derived:
     scale = max(abs(1 + d.mean_force), d.te_ratio,
                 d.ultrasonic_force_per_torque * p.ultrasonic_amplitude)
     if scale > MAX_SCALE:
-        raise ParameterError('backlash', p.backlash, f'too small for the loads: x = delta/b would '
-                                                     f'reach {scale:.3g} backlashes (at most '
-                                                     f'{MAX_SCALE:g}): the equation is not well scaled')
+        raise ParameterError('backlash', p.backlash,
+                             f'too small for the loads: x = delta/b would reach {scale:.3g} '
+                             f'backlashes (at most {MAX_SCALE:g}): the equation is not well '
+                             'scaled')
     # RK4 takes steps_per_period steps per shortest period, the exact kernel at least two
     per_period = p.steps_per_period if p.integrator == 'rk4' else 2
     rate = per_period * max(d.natural_frequency, p.ultrasonic_frequency, p.mesh_frequency)
     if rate > MAX_STEP_RATE:
         name = 'steps_per_period' if p.integrator == 'rk4' else 'mesh_stiffness'
         raise ParameterError(name, getattr(p, name), f'with f_n = {d.natural_frequency:.4g} Hz '
-                             '(from mesh_stiffness and the inertias) the step grid needs {rate:.3g} steps per simulated second '
+                             '(from mesh_stiffness and the inertias) the step grid needs '
+                             '{rate:.3g} steps per simulated second '
                              f'(at most {MAX_STEP_RATE:g})')
     return d

@@ -41,7 +41,8 @@ def read_parameter_file(path: str | Path) -> dict[str, Any]:
     merged: dict[str, Any] = {}
     for node, section in document.items():
         if not isinstance(section, dict) or not isinstance(section.get('ros__parameters'), dict):
-            raise PresetError(f'parameter file {str(path)!r}: section {node!r} has no ros__parameters')
+            raise PresetError(f'parameter file {str(path)!r}: section {node!r} has no '
+                              'ros__parameters')
         merged.update(section['ros__parameters'])
     return merged
 

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
 import math
 import time
-from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -41,9 +41,9 @@ class Run:
         per_cycle = (self.drive_side_impacts / cycles, self.back_side_impacts / cycles)
         stopped = (f'integration stopped after {self.mesh_cycles:g} mesh cycles: non-finite state '
                    f'(status {self.status}); ' if self.status else '')
-        return (f'T_a={self.amplitude:g} N m: {stopped}contact {self.contact}, impacts per mesh cycle '
-                f'drive {per_cycle[0]:.2f} back {per_cycle[1]:.2f}, Lyapunov '
-                f'{self.lyapunov_exponent:+.4g} 1/s, peak force {self.peak_force:.4g} N, '
+        return (f'T_a={self.amplitude:g} N m: {stopped}contact {self.contact}, '
+                f'impacts per mesh cycle drive {per_cycle[0]:.2f} back {per_cycle[1]:.2f}, '
+                f'Lyapunov {self.lyapunov_exponent:+.4g} 1/s, peak force {self.peak_force:.4g} N, '
                 f'RMS force {self.rms_force:.4g} N')
 
 

@@ -2,8 +2,8 @@
 chunks fit in. Plain Python (no rclpy): it only sets an environment variable, which Fast
 DDS reads when rclpy.init creates the process's participant."""
 
-import os
 from collections.abc import Mapping, MutableMapping
+import os
 from pathlib import Path
 
 PROFILE = Path(__file__).with_name('fastdds_simulator.xml')

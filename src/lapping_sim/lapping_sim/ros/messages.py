@@ -3,9 +3,9 @@
 import array
 import importlib
 
-import numpy as np
 from builtin_interfaces.msg import Time
 from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection
+import numpy as np
 from std_msgs.msg import Header
 
 from lapping_sim.analysis.published import published_chunk, stamp_parts

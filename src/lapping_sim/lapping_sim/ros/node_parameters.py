@@ -34,8 +34,12 @@ from lapping_sim.bag.writer import COMPRESSIONS
 from lapping_sim.control.scenario import DEFAULT_SCENARIO
 from lapping_sim.control.search import SEARCH_RANGES, SETTING_HELP, SearchSettings
 from lapping_sim.core.errors import ParameterError
-from lapping_sim.core.params import (DEFAULT_PUBLISH_SAMPLE_RATE, RigParameters, derive,
-                                     parameter_names)
+from lapping_sim.core.params import (
+    DEFAULT_PUBLISH_SAMPLE_RATE,
+    RigParameters,
+    derive,
+    parameter_names,
+)
 from lapping_sim.core.presets import DEFAULT_PRESET, load_preset, preset_names
 from lapping_sim.core.rig import step_grid
 from lapping_sim.ros.parameters import Spec, markdown_table
@@ -59,8 +63,8 @@ SIMULATOR = (
     Spec('publish_sample_rate', DEFAULT_SAMPLE_RATE, 'rate of the published samples in '
          'simulated time, rounded to a whole number of integration steps; statistics use '
          'every step. The default resolves the 21 kHz ultrasonic motion (about 5 samples per '
-         'cycle); below 2 f_a it aliases. The exact integrator steps at least this often; RK4 keeps '
-         'its own step', 'Hz', 1.0, 1e7,
+         'cycle); below 2 f_a it aliases. The exact integrator steps at least this often; RK4 '
+         'keeps its own step', 'Hz', 1.0, 1e7,
          also='with integrator rk4, refused above its integration rate 1/step (3.0e6 Hz on '
               'paper-regimes)'),
     Spec('max_amplitude', 30.0, 'commands on lapping/ultrasonic_amplitude above it are clamped '
@@ -104,7 +108,8 @@ def rig_specs(preset: str) -> tuple[Spec, ...]:
 
 def simulator_specs(overrides: dict[str, Any]) -> tuple[Spec, ...]:
     """All parameters, for the preset the start-up overrides name (checked first)."""
-    preset = PRESET.check(overrides['preset'].value if 'preset' in overrides else DEFAULT_PRESET, {})
+    preset = PRESET.check(overrides['preset'].value if 'preset' in overrides else DEFAULT_PRESET,
+                          {})
     return SIMULATOR + rig_specs(preset)
 
 
@@ -131,7 +136,8 @@ def check_simulator(values: dict[str, Any], changed: set[str]) -> None:
     steps = values['real_time_factor'] * values['chunk_period'] / step
     if steps > MAX_CHUNK_STEPS:
         name = blame or 'real_time_factor'
-        raise ParameterError(name, values[name], f'one chunk would hold {steps:.3g} integration steps, '
+        raise ParameterError(name, values[name],
+                             f'one chunk would hold {steps:.3g} integration steps, '
                              f'above {MAX_CHUNK_STEPS:,}: lower real_time_factor or chunk_period')
 
 

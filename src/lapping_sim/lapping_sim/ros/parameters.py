@@ -20,13 +20,19 @@ parameter (`-p real_time_factor:=10`) is taken as that DOUBLE.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 import difflib
 import math
-from dataclasses import dataclass
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                ParameterType, SetParametersResult)
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
 from rclpy.exceptions import ParameterNotDeclaredException
 from rclpy.parameter import Parameter
 
@@ -72,7 +78,8 @@ class Spec:
         """The description as describe shows it: unit, exclusive bounds, choices."""
         low, high = self.bounds(values) if values is not None else (self.low, self.high)
         notes = [f'{">" if self.low_open else ">="} {format_bound(low)}'] if low is not None else []
-        notes += [f'{"<" if self.high_open else "<="} {format_bound(high)}'] if high is not None else []
+        notes += ([f'{"<" if self.high_open else "<="} {format_bound(high)}']
+                  if high is not None else [])
         notes += [f'one of {", ".join(self.choices)}'] if self.choices else []
         unit = f' [{self.unit}]' if self.unit not in ('', '1') else ''
         return (self.description + unit + (f' (enforced: {", ".join(notes)})' if notes else '')
@@ -224,13 +231,15 @@ class NodeParameters:
 
 def markdown_table(specs: Sequence[Spec]) -> str:
     """Rows name | unit | range | default | description, for the README."""
-    rows = ['| parameter | unit | range | default | description |', '| --- | --- | --- | --- | --- |']
+    rows = ['| parameter | unit | range | default | description |',
+            '| --- | --- | --- | --- | --- |']
     for s in specs:
         low = '' if s.low is None else f'{"(" if s.low_open else "["}{format_bound(s.low)}'
         high = '' if s.high is None else f'{format_bound(s.high)}{")" if s.high_open else "]"}'
         span = f'{low or "(-inf"}, {high or "inf)"}' if low or high else (
             ', '.join(s.choices) if s.choices else '')
-        default = ', '.join(s.default) if isinstance(s.default, (list, tuple)) else format_bound(s.default)
+        default = (', '.join(s.default) if isinstance(s.default, (list, tuple))
+                   else format_bound(s.default))
         notes = (' (read-only)' if s.read_only else '') + (' *' if s.also else '')
         rows.append(f'| `{s.name}` | {s.unit if s.unit not in ("", "1") else ""} | {span} | '
                     f'{default or "(empty)"} | {s.description}{notes} |')

@@ -3,8 +3,8 @@ rig from outside its processes (the lapping-rig monitor, the benchmarks, the tes
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
+import time
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor

@@ -11,8 +11,8 @@ classified (or counted as skipped) every window it was given.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from lapping_msgs.msg import RegimeClassification

@@ -25,11 +25,26 @@ DIAGNOSTICS_QOS (``/diagnostics``):
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from lapping_sim.interface import (CLOCK_TOPIC, COMMAND_TOPIC, DATA_TOPICS, DEFLECTION_TOPIC,
-                                   DIAGNOSTICS_TOPIC, FORCE_TOPIC, PAUSE_SERVICE, POINCARE_TOPIC,
-                                   REGIME_TOPIC, RESET_SERVICE, RESUME_SERVICE, RIG_DATA_TOPICS,
-                                   RIG_TOPIC_TYPES, SERVICE_TYPES, STEP_SERVICE, TOPIC_TYPES,
-                                   absolute, short_type)
+from lapping_sim.interface import (
+    CLOCK_TOPIC,
+    COMMAND_TOPIC,
+    DATA_TOPICS,
+    DEFLECTION_TOPIC,
+    DIAGNOSTICS_TOPIC,
+    FORCE_TOPIC,
+    PAUSE_SERVICE,
+    POINCARE_TOPIC,
+    REGIME_TOPIC,
+    RESET_SERVICE,
+    RESUME_SERVICE,
+    RIG_DATA_TOPICS,
+    RIG_TOPIC_TYPES,
+    SERVICE_TYPES,
+    STEP_SERVICE,
+    TOPIC_TYPES,
+    absolute,
+    short_type,
+)
 
 __all__ = ['CLOCK_QOS', 'CLOCK_TOPIC', 'COMMAND_QOS', 'COMMAND_TOPIC', 'DATA_QOS', 'DATA_TOPICS',
            'DEFLECTION_TOPIC', 'DIAGNOSTICS_QOS', 'DIAGNOSTICS_TOPIC', 'FORCE_TOPIC',

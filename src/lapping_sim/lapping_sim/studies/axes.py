@@ -6,8 +6,9 @@ parameter added to the core is an axis without a change here.
 
 from __future__ import annotations
 
-import math
+from collections.abc import Mapping
 from dataclasses import dataclass, fields
+import math
 from typing import Any
 
 import numpy as np
@@ -45,7 +46,7 @@ def allowed_range(info: ParameterInfo) -> str:
 
 def _low_open(info: ParameterInfo) -> bool:
     """Whether the low limit itself is refused (the field's metadata; ParameterInfo lacks it)."""
-    meta = {f.name: f.metadata for f in fields(RigParameters)}.get(info.name, {})
+    meta: Mapping[str, Any] = {f.name: f.metadata for f in fields(RigParameters)}.get(info.name, {})
     return bool(meta.get('low_open', False))
 
 
@@ -88,7 +89,8 @@ def parse_axis(text: str, option: str = '--x') -> Axis:
                                  f'({allowed_range(info)})')
         values = tuple(int(round(v)) for v in values)
     for value in (values[0], values[-1]):
-        too_low = info.low is not None and (value < info.low or (value == info.low and _low_open(info)))
+        too_low = info.low is not None and (
+            value < info.low or (value == info.low and _low_open(info)))
         if too_low or (info.high is not None and value > info.high):
             raise ParameterError(name, value, f'{option}: outside the allowed range '
                                  f'{allowed_range(info)}')

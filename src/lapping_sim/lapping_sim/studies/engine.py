@@ -15,12 +15,13 @@ the project's ROS-free packages importable (lapping_sim.core, .analysis,
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 import logging
 import os
 import threading
 import time
+from typing import Any
 import uuid
-from typing import Any, Callable, Sequence
 
 from lapping_sim.studies.errors import StudyError
 
@@ -147,7 +148,8 @@ def run_tasks(function: Callable[[Any], Any], tasks: Sequence[Any],
         if workers is not None:
             log(f'{label}: --workers {workers} ignored: the cluster at {scheduler} has its own')
         connected = len(client.scheduler_info()['workers'])
-        log(f'{label}: scheduler {scheduler}, {connected} workers, dashboard {client.dashboard_link}'
+        log(f'{label}: scheduler {scheduler}, {connected} workers, '
+            f'dashboard {client.dashboard_link}'
             + ('' if connected else ' (the tasks wait for a `dask worker` to connect)'))
     else:
         count = max(1, min(workers or default_workers(), len(tasks)))

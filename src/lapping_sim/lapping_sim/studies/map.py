@@ -9,17 +9,21 @@ A sweep is the same study with no y axis.
 
 from __future__ import annotations
 
-import math
-import time
 from collections import defaultdict
+from collections.abc import Callable
 from dataclasses import dataclass
+import math
 from pathlib import Path
-from typing import Any, Callable
+import time
+from typing import Any
 
 import numpy as np
 
-from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_PERIODIC_IMPACTS,
-                                           REGIME_QUASI_PERIODIC)
+from lapping_sim.analysis.classify import (
+    REGIME_CHAOTIC,
+    REGIME_PERIODIC_IMPACTS,
+    REGIME_QUASI_PERIODIC,
+)
 from lapping_sim.core.errors import ParameterError
 from lapping_sim.core.params import RigParameters
 from lapping_sim.studies import table
@@ -70,7 +74,8 @@ class Study:
     def manifest(self) -> dict[str, Any]:
         return {'kind': self.kind, 'params': self.params.as_dict(),
                 'x': {'name': self.x.name, 'values': list(self.x.values)},
-                'y': None if self.y is None else {'name': self.y.name, 'values': list(self.y.values)},
+                'y': (None if self.y is None
+                      else {'name': self.y.name, 'values': list(self.y.values)}),
                 'directions': list(self.directions), 'settle': self.settle, 'window': self.window,
                 'columns': list(table.COLUMNS)}
 
@@ -158,7 +163,8 @@ def run_study(study: Study, out: Path, scheduler: str | None = None, workers: in
     (out / STROBE_DIR).mkdir(exist_ok=True)
 
     def store(task: RowTask, result: RowResult) -> None:
-        np.savez(out / STROBE_DIR / f'{task.name}.npz', **result.strobes)
+        strobes: dict[str, Any] = result.strobes
+        np.savez(out / STROBE_DIR / f'{task.name}.npz', **strobes)
         table.append_rows(path, result.rows)    # the table is the record of what is done
         progress.add(len(result.rows), task.name)
 
@@ -198,6 +204,7 @@ def operating_line(rows: list[dict[str, str]], study: Study) -> list[tuple[Any, 
 
 def write_operating_line(path: Path, study: Study, line: list[tuple[Any, float]]) -> Path:
     """The operating line as a CSV: y, then x (empty where no x gave periodic impacts)."""
+    assert study.y is not None   # a map: two axes
     text = [f'{study.y.name},{study.x.name}'] + [
         f'{table.cell(y)},{"" if math.isnan(x) else table.cell(x)}' for y, x in line]
     Path(path).write_text('\n'.join(text) + '\n')

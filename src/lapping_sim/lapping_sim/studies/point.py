@@ -19,14 +19,19 @@ before. The table says which evidence decided and how much time was simulated.
 
 from __future__ import annotations
 
-import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+import math
+from typing import Any
 
 import numpy as np
 
-from lapping_sim.analysis.classify import (REGIME_CHAOTIC, REGIME_NAMES, REGIME_NO_SEPARATION,
-                                           REGIME_PERIODIC_IMPACTS)
+from lapping_sim.analysis.classify import (
+    REGIME_CHAOTIC,
+    REGIME_NAMES,
+    REGIME_NO_SEPARATION,
+    REGIME_PERIODIC_IMPACTS,
+)
 from lapping_sim.analysis.contact import CONTACT_NAMES, CONTACT_NONE, contact_from_counts
 from lapping_sim.analysis.period import detect_period_detail
 from lapping_sim.analysis.settings import AnalysisSettings
@@ -185,7 +190,8 @@ def _full_analysis(rig: LappingRig, settings: AnalysisSettings, window: float,
     conclusion = verdict.evidence.rpartition('=> ')[2]
     b = params.backlash
     return Point(verdict.regime, verdict.period, CONTACT_NAMES.get(verdict.contact_type, 'unknown'),
-                 verdict.drive_side_impacts_per_mesh_cycle, verdict.back_side_impacts_per_mesh_cycle,
+                 verdict.drive_side_impacts_per_mesh_cycle,
+                 verdict.back_side_impacts_per_mesh_cycle,
                  w.tangent(), verdict.lyapunov_exponent, verdict.zero_one_k, verdict.peak_force,
                  verdict.rms_force, w.low / b, w.high / b, f'analyser: {conclusion}',
                  (simulated_steps + w.steps) * rig.grid.step_seconds,

@@ -8,8 +8,8 @@ so the upward and downward branches may differ) and is one task.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +27,8 @@ class SweepPoint:
     direction: str            # 'up' or 'down'
     strobe_x: np.ndarray      # the last strobes, for the bifurcation diagram
     tangent_lyapunov: float   # 1/s, from the kernel's tangent dynamics
-    data_lyapunov: float      # 1/s, from the samples (Rosenstein); NaN if the quick evidence decided
+    # 1/s, from the samples (Rosenstein); NaN if the quick evidence decided
+    data_lyapunov: float
     regime: int
     regime_name: str
     period: int

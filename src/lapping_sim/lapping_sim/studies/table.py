@@ -10,12 +10,13 @@ are written with repr (shortest round trip), so reading back loses nothing.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 import csv
 import json
 import math
 import os
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 

@@ -1,4 +1,5 @@
-"""The controller node (`ros2 run lapping_sim controller`): closed-loop search for the operating point.
+"""The controller node (`ros2 run lapping_sim controller`): closed-loop search for the operating
+point.
 
 It finds the largest T_a with periodic impacts (lapping_sim.control.search) from the
 analyser's verdicts on lapping/regime. In lockstep (default) it sets the simulator's
@@ -20,7 +21,6 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from std_msgs.msg import Float64
 
-from lapping_sim.analysis.published import stamp_seconds
 from lapping_sim.analysis.published import stamp_seconds
 from lapping_sim.control.loop import DONE, PROBE, STEP, ControlLoop
 from lapping_sim.control.search import AmplitudeSearch
@@ -129,8 +129,9 @@ class ControllerNode(Node):
 
 
 def main(args=None):
-    return run(ControllerNode, 'ros2 run lapping_sim controller', __doc__ + '\n\nParameters (name, default, '
-               'description):\n' + '\n'.join(help_lines(CONTROLLER)), args)
+    return run(ControllerNode, 'ros2 run lapping_sim controller',
+               __doc__ + '\n\nParameters (name, default, description):\n'
+               + '\n'.join(help_lines(CONTROLLER)), args)
 
 
 if __name__ == '__main__':

@@ -2,11 +2,12 @@
 
 It starts once it has the rig's /clock and its command publisher has matched the rig's
 subscription (a command sent before that would be lost), then publishes each step's T_a on
-lapping/ultrasonic_amplitude when the rig's simulated time (/clock: the player always runs with use_sim_time) reaches the step, repeats the
-command every republish_period wall seconds (so a rig with a command_timeout dead-man
-switch stays armed), logs one line per step and one when the schedule ends, and with
-exit_when_done exits then. Started against a rig whose time is already past the end of
-the schedule, it plays the schedule from the rig's time at its first /clock and says so.
+lapping/ultrasonic_amplitude when the rig's simulated time (/clock: the player always runs
+with use_sim_time) reaches the step, repeats the command every republish_period wall seconds
+(so a rig with a command_timeout dead-man switch stays armed), logs one line per step and
+one when the schedule ends, and with exit_when_done exits then. Started against a rig whose
+time is already past the end of the schedule, it plays the schedule from the rig's time at
+its first /clock and says so.
 """
 
 import sys
@@ -63,8 +64,9 @@ class ScenarioPlayer(Node):
         if index != self.current:
             self.current = index
             step = self.schedule.steps[index]
-            self.get_logger().info(f'step {index + 1}/{len(self.schedule.steps)} at t = {now:.3f} s: '
-                                   f'T_a = {step.amplitude:g} N m for {step.duration:g} s')
+            self.get_logger().info(f'step {index + 1}/{len(self.schedule.steps)} '
+                                   f'at t = {now:.3f} s: T_a = {step.amplitude:g} N m '
+                                   f'for {step.duration:g} s')
             self.republish()
 
     def republish(self):

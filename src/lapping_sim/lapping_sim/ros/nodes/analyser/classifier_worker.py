@@ -10,10 +10,11 @@ every verdict that is published is the one the offline analysis gives at the sam
 
 from __future__ import annotations
 
+from collections import deque
+from collections.abc import Callable
 import threading
 import time
-from collections import deque
-from typing import Any, Callable
+from typing import Any
 
 from lapping_sim.analysis.classify import Verdict
 from lapping_sim.bag.stats import OK, WARN

@@ -18,17 +18,17 @@ message the transport dropped, which its writer resends at its next heartbeat, 3
 DDS, is not waited for); `lapping-bag recover` repairs the bag of a killed recorder.
 """
 
+from datetime import datetime
 import functools
 import sys
 import time
-from datetime import datetime
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from lapping_sim.bag import BagError, BagWriter, BagWriteError
+from lapping_sim.bag import BagError, BagWriteError, BagWriter
 from lapping_sim.bag.qos import offered, request_policies
 from lapping_sim.bag.stats import Reception, publisher_key
 from lapping_sim.ros import topics

@@ -16,9 +16,9 @@ one still runs); taken and discarded chunks are counted. The worker touches no R
 at exit the interpreter waits for it, one chunk's kernel time at most.
 """
 
+from concurrent.futures import ThreadPoolExecutor
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
 
 # s a thread waiting for the GIL waits before it asks the holder to drop it. The worker
 # needs the GIL briefly to start the kernel; at Python's default (5 ms) it waited while

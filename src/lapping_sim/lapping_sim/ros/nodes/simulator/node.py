@@ -23,8 +23,14 @@ from lapping_sim.ros import topics
 from lapping_sim.ros.dds_profile import transports_in_use, use_simulator_profile
 from lapping_sim.ros.messages import chunk_messages, poincare_message, to_time
 from lapping_sim.ros.node_main import run
-from lapping_sim.ros.node_parameters import (MAX_STEP_CHUNKS, SIMULATOR, check_simulator, rig_of,
-                                             rig_specs, simulator_specs)
+from lapping_sim.ros.node_parameters import (
+    MAX_STEP_CHUNKS,
+    SIMULATOR,
+    check_simulator,
+    rig_of,
+    rig_specs,
+    simulator_specs,
+)
 from lapping_sim.ros.nodes.simulator.chunk_ahead import ChunkAhead
 from lapping_sim.ros.nodes.simulator.command_inbox import CommandInbox
 from lapping_sim.ros.nodes.simulator.diagnostics import diagnostics_message
@@ -114,8 +120,9 @@ class SimulatorNode(Node):
             self.ahead.start(self.rig, self.chunk_steps(1)[0], self.decimation)
         self.sequence += 1
         frame = self.p['frame_id']
+        sample_period = self.decimation * self.rig.grid.step_seconds
         for publisher, message in zip(self.pubs, chunk_messages(
-                c, self.sequence, self.decimation * self.rig.grid.step_seconds, frame, self.rig.time)):
+                c, self.sequence, sample_period, frame, self.rig.time)):
             publisher.publish(message)
         if len(c.strobe_time):
             self.strobe_sequence += 1
