@@ -1,64 +1,97 @@
 """The analyser node on the live rig: simulator and analyser in their own processes, real DDS."""
 
-import signal
-
-import pytest
+from diagnostic_msgs.msg import DiagnosticArray
 from lapping_msgs.msg import RegimeClassification
 from lapping_msgs.srv import Step
-from std_msgs.msg import Float64
+import pytest
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
 
-from lapping_sim.ros.topics import COMMAND_QOS, REGIME_QOS
-from ros_run import Probe, domain_for, start_node
+from lapping_sim.ros.topics import DIAGNOSTICS_QOS, REGIME_QOS
+from ros_run import Probe, domain_for, start_node, stop_process
 
 DOMAIN_ID = domain_for('analyser')
 CHUNKS_PER_VERDICT = 50          # 0.5 s of simulated time at the default chunk: one refresh slot
+NODES = (   # the simulator's start gate holds the first step until the analyser listens
+    ('simulator', ['-p', 'lockstep:=true', '-p', 'publish_sample_rate:=100000.0',
+                   '-p', 'wait_for_subscribers:=1']),
+    ('analyser', ['-p', 'diagnostics_period:=0.05']))
+
+
+class AnalyserProbe(Probe):
+    """Steps the simulator, sets its T_a, and keeps the verdicts and the analyser's
+    /diagnostics rows."""
+
+    def __init__(self):
+        super().__init__('analyser_test', DOMAIN_ID)
+        self.verdicts, self.rows = [], {}
+        self.regime = self.node.create_subscription(RegimeClassification, 'lapping/regime',
+                                                    self.verdicts.append, REGIME_QOS)
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics,
+                                      DIAGNOSTICS_QOS)
+        self.stepper = self.node.create_client(Step, 'lapping/step')
+        self.parameters = AsyncParameterClient(self.node, '/simulator')
+
+    def on_diagnostics(self, message):
+        for status in message.status:
+            self.rows[status.name] = {kv.key: kv.value for kv in status.values}
+
+    def count(self, row, key):
+        return int(self.rows.get(f'analyser: {row}', {}).get(key, -1))
+
+    def step(self, chunks):
+        """Step the rig; the sequence of its last chunk."""
+        assert self.spin_until(self.stepper.service_is_ready), 'no step service'
+        future = self.stepper.call_async(Step.Request(chunks=chunks))
+        assert self.spin_until(future.done) and future.result().success, future.result()
+        return future.result().sequence
+
+    def set_amplitude(self, value):
+        """T_a through the parameter service: in force for the next step once answered."""
+        assert self.spin_until(self.parameters.services_are_ready), 'no simulator parameters'
+        future = self.parameters.set_parameters([Parameter('ultrasonic_amplitude', value=value)])
+        assert self.spin_until(future.done) and future.result().results[0].successful
 
 
 @pytest.fixture
 def rig(tmp_path):
-    procs = []
-    for exe, args in (('simulator', ['-p', 'lockstep:=true', '-p', 'publish_sample_rate:=100000.0']),
-                      ('analyser', [])):
-        with open(tmp_path / f'{exe}.log', 'w') as log:
-            procs.append(start_node(exe, log, *args, domain_id=DOMAIN_ID))
-    probe = Probe('analyser_test', DOMAIN_ID)
-    verdicts = []
-    probe.node.create_subscription(RegimeClassification, 'lapping/regime', verdicts.append,
-                                   REGIME_QOS)
-    yield probe, verdicts, procs
-    for proc in procs:
-        assert proc.poll() is None, f'{proc.args[0]} died'
-        proc.send_signal(signal.SIGINT)
-        proc.wait(15)
-    probe.close()
+    procs, probe = [], None
+    try:
+        for exe, args in NODES:
+            with open(tmp_path / f'{exe}.log', 'w') as log:
+                procs.append(start_node(exe, log, *args, domain_id=DOMAIN_ID))
+        probe = AnalyserProbe()
+        yield probe
+        died = [proc.args[0] for proc in procs if proc.poll() is not None]
+    finally:
+        for proc in procs:
+            stop_process(proc)
+        if probe is not None:
+            probe.close()
+    assert not died, f'died during the test: {died}'
 
 
 def test_live_verdicts_follow_the_route_to_chaos(rig):
-    probe, verdicts, _ = rig
-    node = probe.node
-    step = node.create_client(Step, 'lapping/step')
-    command = node.create_publisher(Float64, 'lapping/ultrasonic_amplitude', COMMAND_QOS)
-    assert probe.spin_until(lambda: step.service_is_ready() and command.get_subscription_count()
-                            and node.count_publishers('lapping/regime'))
-    assert probe.spin_until(lambda: node.count_subscribers('lapping/poincare') >= 1)
-    # the graph lists a subscription before the publisher may deliver to it: a lost discovery
-    # message is repaired at Fast DDS's next heartbeat (3 s)
-    probe.spin_for(3.5)
+    # matched on this side: no verdict published from now on can miss this probe
+    assert rig.spin_until(lambda: rig.regime.get_publisher_count() > 0), 'no analyser'
     final, first = {}, {}
     for amplitude in (0.0, 10.0, 16.5):
-        command.publish(Float64(data=amplitude))
-        probe.executor.spin_once(timeout_sec=0.5)
+        rig.set_amplitude(amplitude)
         for _ in range(5):       # 2.5 s of simulated time, one verdict per half second
-            before, chunks = len(verdicts), CHUNKS_PER_VERDICT
-            # a verdict at boundary T comes once a chunk starting after T has arrived
+            before, due = len(rig.verdicts), rig.count('classification', 'verdicts_due')
+            chunks = CHUNKS_PER_VERDICT
+            # a verdict at boundary T is due once a chunk starting after T has arrived
             while True:
-                future = step.call_async(Step.Request(chunks=chunks))
-                assert probe.spin_until(future.done) and future.result().success
-                if probe.spin_until(lambda: len(verdicts) > before, timeout=0.3):
+                sequence = rig.step(chunks)
+                assert rig.spin_until(lambda sequence=sequence: min(
+                    rig.count(topic, 'received') for topic in (
+                        '/lapping/force', '/lapping/deflection')) >= sequence), rig.rows
+                if rig.count('classification', 'verdicts_due') > due:
                     break
                 chunks = 1
-            first.setdefault(amplitude, verdicts[-1])
-        final[amplitude] = verdicts[-1]
+            assert rig.spin_until(lambda before=before: len(rig.verdicts) > before), rig.rows
+            first.setdefault(amplitude, rig.verdicts[-1])
+        final[amplitude] = rig.verdicts[-1]
     assert final[0.0].regime == RegimeClassification.REGIME_NO_SEPARATION
     assert final[10.0].regime == RegimeClassification.REGIME_PERIODIC_IMPACTS
     assert final[10.0].period == 1

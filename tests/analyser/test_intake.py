@@ -1,10 +1,9 @@
 """The analyser's intake without middleware: deferred verdicts equal immediate ones, the
 worker skips and counts, the pairer and the stream stay bounded, silence is noticed."""
 
+from dataclasses import astuple
 import math
 import threading
-import time
-from dataclasses import astuple
 from types import SimpleNamespace
 
 import pytest
@@ -17,6 +16,7 @@ from lapping_sim.core.rig import LappingRig
 from lapping_sim.ros.messages import chunk_messages, poincare_message
 from lapping_sim.ros.nodes.analyser.classifier_worker import ClassifierWorker, classification_row
 from lapping_sim.ros.nodes.analyser.input_watch import InputWatch, stale_verdict
+from waiting import TIMEOUT, wait_until
 
 
 def same(a, b):
@@ -61,21 +61,27 @@ def test_snapshots_evaluated_later_give_the_verdicts_taken_at_once(messages):
 
 def test_a_busy_worker_skips_and_counts_verdicts_never_chunks(messages):
     s = stream(deferred=True)
-    started, results = threading.Event(), []
-    worker = ClassifierWorker(s.analyser.evaluate, started.set, extra_delay=0.3)
+    busy, release, results = threading.Event(), threading.Event(), []
+
+    def evaluate(snapshot):   # the first classification lasts until every snapshot is in
+        busy.set()
+        assert release.wait(TIMEOUT), 'the test never released the worker'
+        return s.analyser.evaluate(snapshot)
+    worker = ClassifierWorker(evaluate, lambda: None, extra_delay=0.3)
     try:
         for kind, m in messages:
             snapshot = getattr(s, kind)(m)
             if snapshot is not None:
                 worker.submit(snapshot)
                 results.append(snapshot)
-        deadline = time.monotonic() + 30
-        while worker.classified + worker.skipped < worker.submitted and time.monotonic() < deadline:
-            time.sleep(0.05)
+                assert busy.wait(TIMEOUT), 'the worker took no snapshot'
+        release.set()
+        wait_until(lambda: worker.classified + worker.skipped == worker.submitted,
+                   'the worker through its snapshots')
     finally:
         worker.stop()
     assert worker.submitted == len(results) == 4
-    assert worker.skipped >= 1                      # the snapshots came faster than 0.3 s
+    assert worker.skipped == 2       # the second and the third, replaced while the first ran
     assert worker.classified + worker.skipped == worker.submitted
     assert len(worker.results) == worker.classified
     last, _ = worker.results[-1]                    # the newest snapshot is never the one skipped
@@ -110,7 +116,8 @@ def test_pending_chunks_are_bounded_when_one_stream_stops(messages):
 
 def test_the_pairer_is_bounded_and_a_restarted_publisher_is_a_restart():
     pairer = SequencePairer(capacity=4)
-    msg = lambda n: SimpleNamespace(sequence=n)
+    def msg(n):
+        return SimpleNamespace(sequence=n)
     for n in range(100, 110):           # deflections lost: forces wait, the oldest go
         assert pairer.add_force(msg(n)) is None
     assert len(pairer._force) == 4 and pairer.unpaired == 6

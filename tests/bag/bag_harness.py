@@ -1,30 +1,34 @@
-"""Helpers of the bag tests: processes started as `ros2 run` would, and two independent readers.
+"""Helpers of the bag tests: processes started as `ros2 run` would, a probe node that reads
+the recorder's /diagnostics, and two independent readers.
 
 Readers: rosbags (rosbags.rosbag2.Reader, a typestore with the project's types registered
 from their .msg files) and the mcap library (make_reader + mcap_ros2's decoder, which
 decodes with the schema text stored in the file). Neither shares code with the writer.
 
-Each test session uses its own ROS domain so that other ROS processes (other test
-suites running at the same time) cannot interfere: 200..232, a range the node tests
-(10..99) and the analyser tests (100..199) do not use; 232 is the largest domain id
-Fast DDS's port mapping allows.
+Each test session uses its own ROS domain (ros_run.DOMAIN_RANGES) so that other ROS
+processes (other test suites running at the same time) cannot interfere.
 """
 
 import ctypes
 import glob
+import io
 import json
 import os
 import signal
+import struct
 import subprocess
 import sys
 import time
 
-from mcap.reader import make_reader
+from diagnostic_msgs.msg import DiagnosticArray
+from mcap.exceptions import EndOfFile, McapError
+from mcap.reader import NonSeekingReader, make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from ros_run import domain_for, find_executable, node_env
+from lapping_sim.ros.topics import DIAGNOSTICS_QOS, DIAGNOSTICS_TOPIC
+from ros_run import Probe, domain_for, find_executable, node_env
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
@@ -151,13 +155,31 @@ def published_counts(publisher):
     return published_report(publisher)['published']
 
 
-def wait_until(predicate, timeout=60, period=0.05):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(period)
-    return predicate()
+class RecorderReports(Probe):
+    """A probe node on DOMAIN_ID that keeps the recorder's latest /diagnostics row per topic."""
+
+    def __init__(self):
+        super().__init__('bag_test_reports', DOMAIN_ID)
+        self.rows = {}
+        self.node.create_subscription(DiagnosticArray, DIAGNOSTICS_TOPIC, self.on_report,
+                                      DIAGNOSTICS_QOS)
+
+    def on_report(self, message):
+        for status in message.status:
+            self.rows[status.name] = {kv.key: kv.value for kv in status.values}
+
+    def received(self, topic):
+        return int(self.rows.get(f'recorder: {topic}', {}).get('received', 0))
+
+    def wait_received(self, counts):
+        """Until the recorder reports having taken at least counts[topic] of each topic."""
+        assert self.spin_until(lambda: all(self.received(t) >= n for t, n in counts.items())), \
+            f'the recorder did not report taking {counts}: {self.rows}'
+
+
+def reliable_counts(published):
+    """The published counts of the topics whose delivery is promised (/clock's is not)."""
+    return {topic: n for topic, n in published.items() if topic != '/clock'}
 
 
 def typestore():
@@ -199,3 +221,20 @@ def read_mcap(path):
 
 def sequences(messages):
     return [m.sequence for _, m in messages]
+
+
+def sequences_on_disk(path, topic='/lapping/force'):
+    """The sequence numbers of topic in an MCAP file a recorder is writing, up to where it
+    has written so far (its last chunk may be half written: the read stops there)."""
+    if not os.path.exists(path):
+        return []
+    with open(path, 'rb') as f:
+        reader = NonSeekingReader(io.BytesIO(f.read()), decoder_factories=[DecoderFactory()])
+    found = []
+    try:
+        for _, channel, _, decoded in reader.iter_decoded_messages(log_time_order=False):
+            if channel.topic == topic:
+                found.append(decoded.sequence)
+    except (EndOfFile, McapError, struct.error):   # the end of what is written
+        pass
+    return found

@@ -24,8 +24,10 @@ from rclpy.qos import ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, String
 
-from lapping_sim.ros.topics import (CLOCK_QOS as CLOCK, COMMAND_QOS as COMMAND, DATA_QOS as DATA,
-                                    REGIME_QOS as LATCHED)
+from lapping_sim.ros.topics import CLOCK_QOS as CLOCK
+from lapping_sim.ros.topics import COMMAND_QOS as COMMAND
+from lapping_sim.ros.topics import DATA_QOS as DATA
+from lapping_sim.ros.topics import REGIME_QOS as LATCHED
 
 TOPICS = {   # short name: (topic, type, qos, waits for a subscriber)
     'force': ('/lapping/force', LappingForce, DATA, True),
@@ -87,13 +89,14 @@ def main():
     pubs = {k: node.create_publisher(TOPICS[k][1], TOPICS[k][0], TOPICS[k][2]) for k in kinds}
     if 'regime' in pubs:
         pubs['regime'].publish(make_message('regime', 1, time.time_ns(), 0, args.frame_id))
+    # Matched on this side only: a message that reaches the subscriber before it has matched
+    # this publisher is resent at the next heartbeat (reliable QoS), so it comes late, in order.
     deadline = time.monotonic() + args.wait_timeout
     while any(TOPICS[k][3] and p.get_subscription_count() == 0 for k, p in pubs.items()):
         if time.monotonic() > deadline:
             print('publisher: no subscriber appeared', file=sys.stderr)
             return 2
         time.sleep(0.05)
-    time.sleep(0.5)   # let the subscriber side finish matching too
     if args.go_file:
         print('publisher: ready', flush=True)
         while not os.path.exists(args.go_file):

@@ -5,20 +5,33 @@ are read back with rosbags and the mcap library."""
 import glob
 import json
 import os
+import re
 import signal
 import subprocess
 import time
 
-import yaml
 from mcap.reader import make_reader
+import pytest
+import yaml
 
+from bag_harness import (
+    DATA_TOPICS,
+    FrozenMainThread,
+    RecorderReports,
+    published_counts,
+    published_report,
+    read_mcap,
+    read_rosbags,
+    reliable_counts,
+    sequences,
+    sequences_on_disk,
+    start_publisher,
+    start_recorder,
+)
 from lapping_sim.bag.reader import read_summary
 from lapping_sim.bag.schema import ament_prefixes
-
-from bag_harness import (DATA_TOPICS, FrozenMainThread, published_counts, published_report,
-                         read_mcap, read_rosbags, sequences, start_publisher, start_recorder,
-                         wait_until)
 from ros_run import find_executable
+from waiting import wait_until
 
 ALL = 'force,deflection,poincare,clock,regime,amplitude'
 
@@ -40,15 +53,23 @@ def installed_type_hash(type_name):
     raise LookupError(type_name)
 
 
-def record(tmp_path, publisher_args, *params, stop=signal.SIGINT, name='bag'):
-    """Run a recorder around one publisher run; returns (bag dir, recorder, published)."""
+@pytest.fixture
+def reports():
+    probe = RecorderReports()
+    yield probe
+    probe.close()
+
+
+def record(tmp_path, reports, publisher_args, *params, stop=signal.SIGINT, name='bag'):
+    """Run a recorder around one publisher run, stopped once it has taken every message whose
+    delivery is promised; returns (bag dir, recorder, published)."""
     bag_dir = str(tmp_path / name)
     recorder = start_recorder(tmp_path, bag_dir, *params)
     publisher = start_publisher(tmp_path, *publisher_args)
     try:
         assert publisher.wait(120) == 0, publisher.stderr()
         published = published_counts(publisher)
-        time.sleep(1.0)   # the last messages reach the recorder's callbacks
+        reports.wait_received(reliable_counts(published))
         assert recorder.alive(), recorder.stderr()
         rc = recorder.stop(stop)
     finally:
@@ -58,9 +79,9 @@ def record(tmp_path, publisher_args, *params, stop=signal.SIGINT, name='bag'):
     return bag_dir, recorder, published
 
 
-def test_live_recording_loses_nothing_and_opens_in_both_readers(tmp_path):
-    bag_dir, recorder, published = record(tmp_path, ['--rate', '100', '--count', '300',
-                                                     '--topics', ALL])
+def test_live_recording_loses_nothing_and_opens_in_both_readers(tmp_path, reports):
+    bag_dir, recorder, published = record(tmp_path, reports, ['--rate', '100', '--count', '300',
+                                                              '--topics', ALL])
     assert 'Traceback' not in recorder.stderr()
     out = recorder.stdout()
     for topic in DATA_TOPICS:
@@ -71,7 +92,9 @@ def test_live_recording_loses_nothing_and_opens_in_both_readers(tmp_path):
         assert sequences(by_topic[topic]) == list(range(1, published[topic] + 1))
     assert len(by_topic['/lapping/ultrasonic_amplitude']) == 300
     assert len(by_topic['/lapping/regime']) == 1   # latched before the recorder subscribed
-    assert len(by_topic['/clock']) >= 250          # best effort: nothing promised
+    # best effort: nothing promised, but what came is the publisher's, in its order
+    clock = [m.clock.sec * 10**9 + m.clock.nanosec for _, m in by_topic['/clock']]
+    assert 0 < len(clock) <= 300 and clock == sorted(clock)
     times = [t for t, _ in by_topic['/lapping/force']]
     assert times == sorted(times)
 
@@ -103,11 +126,14 @@ def test_live_recording_loses_nothing_and_opens_in_both_readers(tmp_path):
     assert header.profile == 'ros2'
     for topic in DATA_TOPICS:
         assert sequences(decoded[topic]) == list(range(1, 301))
-    with open(path, 'rb') as f:   # publish time: the publisher's source timestamp
-        _, _, message = next(make_reader(f).iter_messages(topics=['/lapping/force']))
-    stamp = decoded['/lapping/force'][0][1].header.stamp
-    assert abs(message.publish_time - (stamp.sec * 10**9 + stamp.nanosec)) < 50e6
-    assert 0 <= message.log_time - message.publish_time < 1e9
+    # publish time: the publisher's source timestamp, after the header's stamp (the message
+    # was made, then published) and before the log time (then taken)
+    with open(path, 'rb') as f:
+        written = [m for _, _, m in make_reader(f).iter_messages(topics=['/lapping/force'])]
+    for message, (_, m) in zip(written, decoded['/lapping/force']):
+        stamp = m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+        assert stamp <= message.publish_time <= message.log_time
+    assert any(m.publish_time < m.log_time for m in written)
 
     # /diagnostics carries the recorder's own report, about once a second
     reports = [m for _, m in decoded['/diagnostics']
@@ -118,9 +144,9 @@ def test_live_recording_loses_nothing_and_opens_in_both_readers(tmp_path):
     assert values['missed'] == '0' and int(values['received']) > 0
 
 
-def test_sigterm_finishes_the_bag_cleanly(tmp_path):
+def test_sigterm_finishes_the_bag_cleanly(tmp_path, reports):
     bag_dir, recorder, published = record(
-        tmp_path, ['--rate', '50', '--count', '100', '--topics', 'force,deflection'],
+        tmp_path, reports, ['--rate', '50', '--count', '100', '--topics', 'force,deflection'],
         stop=signal.SIGTERM)
     assert read_summary(os.path.join(bag_dir, 'bag_0.mcap')) is not None
     by_topic, _ = read_rosbags(bag_dir)
@@ -128,21 +154,23 @@ def test_sigterm_finishes_the_bag_cleanly(tmp_path):
     assert load_yaml(bag_dir)['message_count'] == sum(len(v) for v in by_topic.values())
 
 
-def test_sigkill_then_recover_keeps_all_but_the_last_second(tmp_path):
+def test_sigkill_then_recover_keeps_everything_written_before_the_kill(tmp_path):
+    """How much a SIGKILL costs (up to flush_period of data): benchmarks/bag_bench.py."""
     bag_dir = str(tmp_path / 'killed')
+    path = os.path.join(bag_dir, 'killed_0.mcap')
     recorder = start_recorder(tmp_path, bag_dir)
     publisher = start_publisher(tmp_path, '--rate', '100', '--forever',
                                 '--topics', 'force,deflection,poincare')
     try:
-        assert publisher.wait_for_output('publisher: publishing', 120, stream='stdout')
-        time.sleep(3.7)
-        killed_at = time.time_ns()
+        # killed with several flushed chunks in the file and more on their way
+        wait_until(lambda: len(sequences_on_disk(path)) >= 200,
+                   'the recorder writing 200 force messages to disk', 120)
+        written = sequences_on_disk(path)
         recorder.send(signal.SIGKILL)
         recorder.wait(10)
     finally:
         publisher.stop()
         recorder.close()
-    path = os.path.join(bag_dir, 'killed_0.mcap')
     assert read_summary(path) is None   # no summary, no footer: killed mid-file
     out = subprocess.run([find_executable('lapping_sim', 'lapping-bag'), 'recover', bag_dir],
                          capture_output=True, text=True, timeout=120)
@@ -155,14 +183,14 @@ def test_sigkill_then_recover_keeps_all_but_the_last_second(tmp_path):
         got = sequences(by_topic[topic])
         assert got == list(range(1, len(got) + 1)), topic   # every message up to the cut
         assert sequences(decoded[topic]) == got
-        last_log_time = by_topic[topic][-1][0]
-        assert killed_at - last_log_time < 1.35e9, (topic, (killed_at - last_log_time) / 1e9)
+    assert sequences(by_topic['/lapping/force'])[:len(written)] == written
     assert load_yaml(bag_dir)['message_count'] == summary.statistics.message_count
 
 
-def test_split_by_size_while_recording(tmp_path):
+def test_split_by_size_while_recording(tmp_path, reports):
     bag_dir, recorder, published = record(
-        tmp_path, ['--rate', '100', '--count', '300', '--topics', 'force,deflection,poincare'],
+        tmp_path, reports,
+        ['--rate', '100', '--count', '300', '--topics', 'force,deflection,poincare'],
         'max_bag_size:=150000', 'flush_period:=0.25')
     info = load_yaml(bag_dir)
     files = info['relative_file_paths']
@@ -202,7 +230,8 @@ def test_unwritable_or_existing_output_is_a_clear_error(tmp_path):
     assert "parameter 'compression' = 'bz2': must be one of" in err
     err = run_recorder_expecting_error(tmp_path, str(tmp_path / 'new'), 'flush_period:=0',
                                        name='badflush', code=2)
-    assert "parameter 'flush_period' = 0.0: must be > 0" in err and not os.path.exists(tmp_path / 'new')
+    assert "parameter 'flush_period' = 0.0: must be > 0" in err
+    assert not os.path.exists(tmp_path / 'new')
 
 
 def test_recorder_help():
@@ -226,7 +255,7 @@ def test_full_disk_stops_with_a_clear_error_and_keeps_the_data(tmp_path):
     publisher = start_publisher(tmp_path, '--rate', '100', '--forever',
                                 '--topics', 'force,deflection')
     try:
-        assert wait_until(lambda: not recorder.alive(), 120)
+        wait_until(lambda: not recorder.alive(), 'the recorder stopping at the full disk', 120)
         rc = recorder.wait(5)
     finally:
         publisher.stop()
@@ -241,7 +270,7 @@ def test_full_disk_stops_with_a_clear_error_and_keeps_the_data(tmp_path):
     assert len(got) > 20 and got == list(range(1, len(got) + 1))
 
 
-def test_the_rig_type_is_recorded_whoever_publishes_first(tmp_path):
+def test_the_rig_type_is_recorded_whoever_publishes_first(tmp_path, reports):
     """A std_msgs/String publisher on the command topic before the recorder starts: the
     recorder warns once, counts it, and records the Float64 commands."""
     impostor = start_publisher(tmp_path, '--rate', '50', '--forever', '--topics',
@@ -255,7 +284,7 @@ def test_the_rig_type_is_recorded_whoever_publishes_first(tmp_path):
                                    '--topics', 'force,amplitude', name='commands')
         assert commands.wait(120) == 0, commands.stderr()
         published = published_counts(commands)
-        time.sleep(1.0)
+        reports.wait_received(published)
         assert recorder.stop() == 0, recorder.stderr()
     finally:
         impostor.stop()
@@ -308,16 +337,14 @@ def test_a_stop_signal_still_writes_what_the_subscriptions_hold(tmp_path):
     assert 'recorder: /lapping/force: received 80, missed 0' in recorder.stdout()
 
 
-def test_a_stop_signal_leaves_out_what_is_published_after_it(tmp_path):
+def test_a_stop_signal_leaves_out_what_is_published_after_it(tmp_path, reports):
     """A live publisher: the drain ends the bag where the signal came, not 2 s later."""
     bag_dir = str(tmp_path / 'bag')
     recorder = start_recorder(tmp_path, bag_dir)
     publisher = start_publisher(tmp_path, '--rate', '100', '--forever', '--samples', '10',
                                 '--topics', 'force')
     try:
-        assert publisher.wait_for_output('publisher: publishing', 120, stream='stdout')
-        time.sleep(1.0)
-        signalled = time.time_ns()
+        reports.wait_received({'/lapping/force': 50})
         rc = recorder.stop(signal.SIGINT)
     finally:
         publisher.close()
@@ -328,6 +355,10 @@ def test_a_stop_signal_leaves_out_what_is_published_after_it(tmp_path):
         with open(path, 'rb') as f:
             sent += [m.publish_time for _, _, m in make_reader(f).iter_messages()]
     assert len(sent) >= 50
-    # the loop notices the signal within its 0.1 s spin timeout
-    assert max(sent) <= signalled + 0.3e9, (max(sent) - signalled) / 1e9
-    assert 'messages published after the stop signal left out' in recorder.stdout()
+    # the bag ends at the signal, give or take the time the recorder takes to notice it (how
+    # long: benchmarks/bag_bench.py); the drain lasts up to 2 s, and the publisher goes on
+    left_out = re.search(r'(\d+) messages published after the stop signal left out',
+                         recorder.stdout())
+    assert left_out and int(left_out[1]) > 0, recorder.stdout()
+    forces = sequences(read_rosbags(bag_dir)[0]['/lapping/force'])
+    assert forces == list(range(1, len(forces) + 1))

@@ -12,10 +12,10 @@ from rclpy.parameter_client import AsyncParameterClient
 from std_msgs.msg import Float64
 
 from controller_support import DOMAIN_ID, LiveRig, core_ramp
-from ros_run import Probe, find_executable
 from lapping_sim.control.offline import report, run_offline
 from lapping_sim.control.search import SearchSettings
 from lapping_sim.ros.topics import COMMAND_QOS
+from ros_run import Probe, find_executable
 
 # coarse_step an integer on purpose; a start of 6.2 keeps the bisection off 11.5 N m, where
 # the rig is periodic from one state and chaotic from another (the confirm step fails there)
@@ -56,14 +56,17 @@ def run_in_lockstep(tmp_path, watcher):
         result = {}
         thread = Thread(target=lambda: result.update(run=rig.run_controller(*ARGS)))
         thread.start()
-        while thread.is_alive():
+        while thread.is_alive():   # the watcher takes the commands meanwhile
             watcher.spin_for(0.2)
-        watcher.spin_for(0.5)
-        return result['run'], watcher.amplitude_parameter()
+        run = result['run']
+        # the controller's last command, sent before it exited, may still be on its way
+        watcher.spin_until(lambda: watcher.commands and watcher.commands[-1] == run.amplitude)
+        return run, watcher.amplitude_parameter()
     finally:
         rig.stop()
 
 
+@pytest.mark.slow   # whole searches on a live rig
 def test_lockstep_runs_settle_alike_as_predicted(tmp_path_factory, watcher):
     predicted = run_offline(SearchSettings(**SEARCH))
     expected = report(predicted)
@@ -90,6 +93,7 @@ def test_lockstep_runs_settle_alike_as_predicted(tmp_path_factory, watcher):
     assert above.lyapunov > 0 and chaotic.lyapunov > 0, (above, chaotic)
 
 
+@pytest.mark.slow   # whole searches on a live rig
 def test_free_running_settles_in_the_periodic_band(tmp_path, watcher):
     rig = LiveRig(tmp_path, '-p', 'real_time_factor:=2.0')
     try:

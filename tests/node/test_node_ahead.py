@@ -4,9 +4,9 @@ the published samples are the offline core's, bit for bit, at the T_a each chunk
 
 import signal
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection
+import numpy as np
 from std_msgs.msg import Float64
 
 from lapping_sim.core.presets import load_preset
@@ -37,10 +37,11 @@ def test_commands_apply_at_the_next_chunk_and_the_data_are_the_cores(ros, start_
         if value is not None:
             command.publish(Float64(data=value))
             expected[last + 1] = value
-        assert ros.spin_until(lambda: force[-1][1].sequence > last, 10.0), sim.output()
+        assert ros.spin_until(lambda last=last: force[-1][1].sequence > last), sim.output()
     assert ros.spin_until(lambda: len(deflection) >= len(force)
                           and deflection[len(force) - 1][1].sequence == force[-1][1].sequence, 10.0)
-    ros.spin_for(1.0)   # one more /diagnostics
+    reports = len(diagnostics)   # one more, counting every chunk published
+    assert ros.spin_until(lambda: len(diagnostics) > reports), 'no /diagnostics'
     assert sim.stop(signal.SIGTERM) == 0, sim.output()[-3000:]
 
     messages = [m for _, m in force]

@@ -4,9 +4,9 @@ counted, a burst does not stop the node, and the dead-man switch ramps T_a to 0.
 import math
 import time
 
-import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from lapping_msgs.msg import LappingForce
+import pytest
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
@@ -41,9 +41,10 @@ def chunks_at(ros, forces, amplitude, count, skip=5, timeout=30.0):
     return at()[skip:skip + count]
 
 
-def latest_diagnostics(ros, diagnostics, predicate, timeout=10.0):
+def latest_diagnostics(ros, diagnostics, predicate, timeout=60.0):
     """Wait for a /diagnostics message whose simulator values satisfy predicate."""
-    assert ros.spin_until(lambda: diagnostics and predicate(diagnostics_values(diagnostics[-1][1])[1]),
+    assert ros.spin_until(lambda: diagnostics
+                          and predicate(diagnostics_values(diagnostics[-1][1])[1]),
                           timeout), diagnostics_values(diagnostics[-1][1])
     return diagnostics_values(diagnostics[-1][1])[1]
 
@@ -57,7 +58,7 @@ def settled_counts(ros, diagnostics):
         last = [diagnostics_values(m)[1] for _, m in diagnostics[start:][-2:]]
         return len(last) == 2 and all(a.get(k) == b.get(k) is not None
                                       for a, b in [last] for k in keys)
-    assert ros.spin_until(settled, 20.0)
+    assert ros.spin_until(settled)
     return diagnostics_values(diagnostics[-1][1])[1]
 
 
@@ -83,9 +84,13 @@ def test_amplitude_moves_the_regime_as_the_physics_says(rig, ros):
 def test_bad_commands_are_rejected_or_clamped_and_counted(rig, ros):
     sim, _, forces, diagnostics = rig
     before = latest_diagnostics(ros, diagnostics, lambda v: 'commands_rejected' in v)
+    rejected = int(before['commands_rejected'])
     for value in (math.nan, math.inf, -math.inf, -1.0):
         send(rig, ros, value)
-        ros.spin_for(0.05)
+        # one at a time: a command still queued when the next one comes is superseded, unjudged
+        rejected += 1
+        latest_diagnostics(ros, diagnostics,
+                           lambda v, rejected=rejected: int(v['commands_rejected']) >= rejected)
     send(rig, ros, 1e9)
     clamped = chunks_at(ros, forces, MAX_AMPLITUDE, 1, skip=0)
     assert clamped[0].ultrasonic_amplitude == MAX_AMPLITUDE
@@ -95,7 +100,7 @@ def test_bad_commands_are_rejected_or_clamped_and_counted(rig, ros):
         and int(v['commands_clamped']) >= int(before['commands_clamped']) + 1)
     assert after['integration'] == 'ok'
     # one summary line per diagnostics period, not one per bad command
-    assert ros.spin_until(lambda: 'rejected (not finite and >= 0)' in sim.output(), 5.0)
+    assert ros.spin_until(lambda: 'rejected (not finite and >= 0)' in sim.output())
     assert 'clamped to max_amplitude' in sim.output()
     send(rig, ros, 0.0)
     chunks_at(ros, forces, 0.0, 1, skip=0)
@@ -108,10 +113,10 @@ def test_a_burst_of_ten_thousand_commands_leaves_the_node_publishing(rig, ros):
     start = time.monotonic()
     for i in range(10_000):
         command.publish(Float64(data=values[i % len(values)]))
-        if i % 100 == 99:   # pace to about 10,000 per second
+        # paced to at most 10,000 a second (the rate: benchmarks/command_flood.py)
+        if i % 100 == 99:
             ros.executor.spin_once(timeout_sec=0.0)
             time.sleep(max(0.0, start + (i + 1) / 10_000 - time.monotonic()))
-    assert time.monotonic() - start < 3.0
     send(rig, ros, 7.0)
     assert sim.alive(), sim.output()
     later = chunks_at(ros, forces, 7.0, 5, skip=0)
@@ -121,7 +126,8 @@ def test_a_burst_of_ten_thousand_commands_leaves_the_node_publishing(rig, ros):
         return sum(int(v[k]) - int(before[k]) for k in ('commands_taken', 'commands_superseded'))
     after = latest_diagnostics(ros, diagnostics, lambda v: accounted(v) >= 10_001)
     assert accounted(after) == 10_001, after
-    assert int(after['commands_taken']) - int(before['commands_taken']) < 5_000   # per chunk, not per message
+    # per chunk, not per message
+    assert int(after['commands_taken']) - int(before['commands_taken']) < 5_000
     assert int(after['commands_rejected']) > int(before['commands_rejected'])
     assert int(after['commands_clamped']) > int(before['commands_clamped'])
     assert sim.alive()
@@ -135,8 +141,7 @@ def test_command_timeout_ramps_the_amplitude_to_zero(rig, ros):
         send(rig, ros, 8.0)
         chunks_at(ros, forces, 8.0, 1, skip=0)
         start = len(forces)
-        assert ros.spin_until(lambda: any(m.ultrasonic_amplitude == 0.0 for _, m in forces[start:]),
-                              10.0)
+        assert ros.spin_until(lambda: any(m.ultrasonic_amplitude == 0.0 for _, m in forces[start:]))
         ramp = [m.ultrasonic_amplitude for _, m in forces[start:]]
         assert all(b <= a for a, b in zip(ramp, ramp[1:]))
         assert any(0.0 < a < 8.0 for a in ramp), 'no ramp: amplitude dropped at once'

@@ -1,10 +1,10 @@
 """Pause, step, resume, reset, preset selection and run-time parameter changes."""
 
-import numpy as np
-import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from lapping_msgs.msg import LappingForce
 from lapping_msgs.srv import Step
+import numpy as np
+import pytest
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
@@ -30,22 +30,47 @@ def rig(ros, start_simulator):
     """A free-running node on the paper-table preset, with one rig parameter overridden."""
     forces = ros.collect(LappingForce, 'lapping/force')
     clock = ros.collect(Clock, '/clock', CLOCK_QOS)
+    diagnostics = ros.collect(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
     # real_time_factor given as an integer on the command line: taken as the float 1.0
     sim = start_simulator('-p', 'preset:=paper-table', '-p', 'teeth_1:=30',
-                          '-p', f'chunk_period:={CHUNK_PERIOD}', '-p', 'real_time_factor:=1')
+                          '-p', f'chunk_period:={CHUNK_PERIOD}', '-p', 'real_time_factor:=1',
+                          '-p', 'diagnostics_period:=0.1')
     assert ros.spin_until(lambda: len(forces) > 3 and clock), sim.output()
-    return sim, forces, clock
+    return sim, forces, clock, diagnostics
 
 
 def sim_time_now(ros, clock):
     start = len(clock)
-    assert ros.spin_until(lambda: len(clock) > start + 1, 10.0)
+    assert ros.spin_until(lambda: len(clock) > start + 1)
     return seconds(clock[-1][1].clock)
 
 
-def pause(ros, forces):
+def reports_after(ros, diagnostics, count):
+    """The simulator's values in the next count /diagnostics reports."""
+    start = len(diagnostics)
+    assert ros.spin_until(lambda: len(diagnostics) >= start + count), 'no /diagnostics'
+    return [diagnostics_values(m)[1] for _, m in diagnostics[start:start + count]]
+
+
+def published_all(ros, forces, diagnostics, predicate):
+    """The sequence the simulator reports in its first /diagnostics from now on whose values
+    satisfy predicate, once every chunk up to it has come here. (A report may arrive after
+    a service's reply that it came before: the predicate tells.)"""
+    start = len(diagnostics)
+
+    def sequence():
+        return next((int(v['sequence']) for v in (diagnostics_values(m)[1]
+                                                  for _, m in diagnostics[start:])
+                     if predicate(v)), None)
+    assert ros.spin_until(lambda: sequence() is not None), 'no such /diagnostics'
+    assert ros.spin_until(lambda: forces and forces[-1][1].sequence >= sequence())
+    return sequence()
+
+
+def pause(ros, forces, diagnostics):
+    """Pause; the sequence of the last chunk, which has come here."""
     assert ros.call(Trigger, 'lapping/pause').success
-    ros.spin_for(0.2)   # chunks already in flight
+    return published_all(ros, forces, diagnostics, lambda v: v['paused'] == 'True')
 
 
 def test_preset_values_are_defaults_and_overrides_win(rig, ros):
@@ -58,22 +83,25 @@ def test_preset_values_are_defaults_and_overrides_win(rig, ros):
 
 
 def test_pause_stops_simulated_time_and_step_advances_exact_chunks(rig, ros):
-    sim, forces, clock = rig
-    pause(ros, forces)
+    sim, forces, clock, diagnostics = rig
+    paused_at = pause(ros, forces, diagnostics)
     count, t_paused = len(forces), sim_time_now(ros, clock)
-    ros.spin_for(0.5)
+    later = reports_after(ros, diagnostics, 3)   # three reports while paused
+    assert {(v['paused'], v['sequence']) for v in later} == {('True', str(paused_at))}
     assert len(forces) == count, 'chunks published while paused'
     assert sim_time_now(ros, clock) == t_paused, '/clock moved while paused'
     last = forces[-1][1]
 
     reply = ros.call(Step, 'lapping/step', Step.Request(chunks=5))
     assert reply.success
-    assert ros.spin_until(lambda: len(forces) >= count + 5, 10.0)
-    ros.spin_for(0.2)
+    assert ros.spin_until(lambda: len(forces) >= count + 5)
+    assert published_all(ros, forces, diagnostics,   # and no more
+                         lambda v: int(v['sequence']) >= last.sequence + 5) == last.sequence + 5
     stepped = [m for _, m in forces[count:]]
     assert [m.sequence for m in stepped] == list(range(last.sequence + 1, last.sequence + 6))
     assert reply.sequence == last.sequence + 5
-    steps = RTF * CHUNK_PERIOD / LappingRig(load_preset('paper-table', teeth_1=30)).grid.step_seconds
+    rig_grid = LappingRig(load_preset('paper-table', teeth_1=30)).grid
+    steps = RTF * CHUNK_PERIOD / rig_grid.step_seconds
     step_seconds = CHUNK_PERIOD * RTF / steps
     assert seconds(reply.sim_time) - t_paused == pytest.approx(5 * CHUNK_PERIOD * RTF,
                                                                abs=1.01 * step_seconds)
@@ -83,18 +111,18 @@ def test_pause_stops_simulated_time_and_step_advances_exact_chunks(rig, ros):
     refused = ros.call(Step, 'lapping/step', Step.Request(chunks=1))
     assert not refused.success and 'pause' in refused.message
     t_resumed = sim_time_now(ros, clock)
-    ros.spin_for(0.5)
-    assert sim_time_now(ros, clock) > t_resumed + 0.2 * RTF
+    assert ros.spin_until(lambda: seconds(clock[-1][1].clock) > t_resumed + 0.2 * RTF), \
+        '/clock did not move on after resume'
 
 
 def test_reset_returns_to_the_initial_condition(rig, ros):
-    sim, forces, clock = rig
-    pause(ros, forces)
+    sim, forces, clock, diagnostics = rig
+    pause(ros, forces, diagnostics)
     assert ros.call(Trigger, 'lapping/reset').success
-    assert ros.spin_until(lambda: seconds(clock[-1][1].clock) == 0.0, 10.0)
+    assert ros.spin_until(lambda: seconds(clock[-1][1].clock) == 0.0)
     count = len(forces)
     assert ros.call(Step, 'lapping/step', Step.Request(chunks=2)).success
-    assert ros.spin_until(lambda: len(forces) >= count + 2, 10.0)
+    assert ros.spin_until(lambda: len(forces) >= count + 2)
     fresh = LappingRig(load_preset('paper-table', teeth_1=30))
     decimation = fresh.decimation_for(DEFAULT_SAMPLE_RATE)
     carry = 0.0
@@ -121,7 +149,7 @@ def test_reset_returns_to_the_initial_condition(rig, ros):
     ('damping_ratio', 'high'),          # a wrong type
 ])
 def test_a_bad_parameter_is_refused_naming_it_and_the_node_runs_on(rig, ros, name, value):
-    sim, forces, _ = rig
+    sim, forces, _, _ = rig
     known = name != 'damping_ratoi'
     old = ros.get_parameters(sim.node_name, name)[0] if known else None
     result = ros.set_parameters(sim.node_name, **{name: value})[0]
@@ -130,18 +158,18 @@ def test_a_bad_parameter_is_refused_naming_it_and_the_node_runs_on(rig, ros, nam
     if known:
         assert ros.get_parameters(sim.node_name, name)[0] == old
     count = len(forces)
-    assert ros.spin_until(lambda: len(forces) > count + 2, 10.0), 'the node stopped publishing'
+    assert ros.spin_until(lambda: len(forces) > count + 2), 'the node stopped publishing'
     assert sim.alive()
     assert all(np.isfinite([m.peak_force, m.rms_force, m.min_deflection, m.max_deflection]).all()
                and np.isfinite(m.force).all() for _, m in forces)
 
 
 def test_a_valid_physical_change_rebuilds_the_rig_at_the_current_state(rig, ros):
-    sim, forces, _ = rig
+    sim, forces, _, _ = rig
     results = ros.set_parameters(sim.node_name, damping_ratio=0.05, real_time_factor=2)
     assert all(r.successful for r in results), results
     count = len(forces)
-    assert ros.spin_until(lambda: len(forces) > count + 5, 10.0)
+    assert ros.spin_until(lambda: len(forces) > count + 5)
     messages = [m for _, m in forces[count - 2:]]
     for a, b in zip(messages, messages[1:]):   # the sample grid and the time base go on
         assert stamp(b) == pytest.approx(stamp(a) + len(a.force) * a.sample_period, abs=2e-9)
@@ -150,20 +178,20 @@ def test_a_valid_physical_change_rebuilds_the_rig_at_the_current_state(rig, ros)
 
 
 def test_a_factor_it_cannot_sustain_is_reported_not_hidden(rig, ros):
-    sim, forces, _ = rig
-    diagnostics = ros.collect(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
+    sim, forces, _, diagnostics = rig
+    start = len(diagnostics)
     assert ros.set_parameters(sim.node_name, real_time_factor=150.0)[0].successful
     try:
         def warned():
             return any(diagnostics_values(m)[0].level == DiagnosticStatus.WARN
                        and 'cannot keep up' in diagnostics_values(m)[0].message
-                       for _, m in diagnostics)
-        assert ros.spin_until(warned, 20.0)
+                       for _, m in diagnostics[start:])
+        assert ros.spin_until(warned)
         assert 'cannot keep up' in sim.output()
     finally:
         assert ros.set_parameters(sim.node_name, real_time_factor=RTF)[0].successful
     count = len(forces)
-    assert ros.spin_until(lambda: len(forces) > count + 5, 10.0)
+    assert ros.spin_until(lambda: len(forces) > count + 5)
 
 
 @pytest.mark.parametrize('args, named', [

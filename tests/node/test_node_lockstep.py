@@ -2,13 +2,16 @@
 
 import os
 
-import numpy as np
-import pytest
+from diagnostic_msgs.msg import DiagnosticArray
 from lapping_msgs.msg import LappingForce, MeshDeflection, PoincareSection
 from lapping_msgs.srv import Step
+import numpy as np
+import pytest
 
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
+from lapping_sim.ros.topics import DIAGNOSTICS_QOS
+from node_harness import diagnostics_values
 from ros_run import find_package_prefix
 
 CHUNK_PERIOD, RTF, RATE = 0.01, 0.2, 50000.0   # 2 ms of simulated time per chunk
@@ -20,9 +23,11 @@ def run(ros, start_simulator, namespace, *extra):
     topics = dict(force=ros.collect(LappingForce, f'{namespace}/lapping/force'),
                   deflection=ros.collect(MeshDeflection, f'{namespace}/lapping/deflection'),
                   poincare=ros.collect(PoincareSection, f'{namespace}/lapping/poincare'))
+    diagnostics = ros.collect(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
     sim = start_simulator('-p', 'lockstep:=true', '-p', f'chunk_period:={CHUNK_PERIOD}',
                           '-p', f'real_time_factor:={RTF}', '-p', f'publish_sample_rate:={RATE}',
-                          '-p', 'wait_for_subscribers:=1', *extra, namespace=namespace)
+                          '-p', 'wait_for_subscribers:=1', '-p', 'diagnostics_period:=0.1',
+                          *extra, namespace=namespace)
     # no waiting here: the simulator's start gate holds the first step until this test's
     # subscriptions have acknowledged its first chunk
     replies = []
@@ -31,10 +36,16 @@ def run(ros, start_simulator, namespace, *extra):
             assert ros.set_parameters(sim.node_name, ultrasonic_amplitude=amplitude)[0].successful
         replies.append(ros.call(Step, f'{namespace}/lapping/step', Step.Request(chunks=chunks)))
     total = sum(c for c, _ in SCRIPT)
-    assert ros.spin_until(lambda: len(topics['force']) == total and len(topics['deflection']) == total,
-                          30.0), sim.output()
-    ros.spin_for(0.3)   # nothing else may come: the rig advances only when stepped
-    assert len(topics['force']) == total
+    assert ros.spin_until(lambda: len(topics['force']) == total
+                          and len(topics['deflection']) == total), sim.output()
+    # nothing else may come, the rig advancing only when stepped: the simulators of this
+    # module, idle by now, say in report after report that they published no more
+    start = len(diagnostics)
+
+    def published():
+        return [int(diagnostics_values(m)[1]['sequence']) for _, m in diagnostics[start:]]
+    assert ros.spin_until(lambda: published().count(total) >= 5), published()
+    assert max(published()) == total and len(topics['force']) == total
     return {k: [m for _, m in v] for k, v in topics.items()}, replies
 
 

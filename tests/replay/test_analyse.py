@@ -10,6 +10,8 @@ import pytest
 from bagmaker import write_rig_bag
 from ros_run import find_executable
 
+pytestmark = pytest.mark.slow   # rig runs recorded, then analysed
+
 
 def analyse(*args):
     return subprocess.run([find_executable('lapping_sim', 'lapping-analyse'), *map(str, args)],
@@ -57,7 +59,8 @@ def test_a_bag_without_rig_topics_names_what_it_has(tmp_path):
         connection = writer.add_connection('/other', 'std_msgs/msg/Float64', typestore=store)
         writer.write(connection, 1, store.serialize_cdr(Float64(data=1.0), 'std_msgs/msg/Float64'))
     result = analyse(tmp_path / 'other')
-    assert result.returncode == 2 and '/other' in result.stderr and '/lapping/force' in result.stderr
+    assert result.returncode == 2
+    assert '/other' in result.stderr and '/lapping/force' in result.stderr
 
 
 def test_a_truncated_bag_fails_cleanly(scenario_bag, tmp_path):

@@ -10,12 +10,11 @@ interrupted map finished by a rerun, which computes only the missing rows.
 from __future__ import annotations
 
 import os
+from pathlib import Path
 import signal
 import socket
 import subprocess
 import sys
-import time
-from pathlib import Path
 
 import pytest
 
@@ -24,7 +23,10 @@ from lapping_sim.core.presets import load_preset
 from lapping_sim.studies.axes import parse_axis
 from lapping_sim.studies.map import Study
 from lapping_sim.studies.table import check_manifest
-from ros_run import find_executable
+from ros_run import find_executable, stop_process
+from waiting import wait_until
+
+pytestmark = pytest.mark.slow   # maps on clusters of worker processes
 
 MAP = ['map', '--preset', 'paper-regimes', '--x', 'ultrasonic_amplitude=0:20:6',
        '--y', 'mean_torque=3:5:3', '--direction', 'both', '--settle', '0.05', '--window', '0.3']
@@ -134,20 +136,21 @@ def test_a_worker_killed_mid_task_loses_nothing(reference, tmp_path, cluster):
     run = subprocess.Popen([find_executable('lapping_sim', 'lapping-sim'), *MAP, '--scheduler',
                             address, '--out', str(out)], stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True)
-    victim = None   # a worker seen running a row (the scheduler's processing set)
-    with Client(address, timeout='20s') as client:
-        pid_of = client.run(os.getpid)              # worker address -> its process
-        assert sorted(pid_of.values()) == sorted(w.pid for w in workers)
-        deadline = time.monotonic() + 120
-        while victim is None and time.monotonic() < deadline:
-            busy = [addr for addr, keys in client.processing().items()
-                    if any(str(k).startswith('map-') for k in keys)]
-            victim = pid_of[busy[0]] if busy else None
-            time.sleep(0.01)
-        assert victim is not None, 'no worker was seen running a row'
-        done_before = rows_done(out)
-        os.kill(victim, signal.SIGKILL)
-    stdout, stderr = run.communicate(timeout=300)
+    try:
+        with Client(address, timeout='20s') as client:
+            pid_of = client.run(os.getpid)              # worker address -> its process
+            assert sorted(pid_of.values()) == sorted(w.pid for w in workers)
+
+            def busy():   # the workers running a row (the scheduler's processing set)
+                return [addr for addr, keys in client.processing().items()
+                        if any(str(k).startswith('map-') for k in keys)]
+            wait_until(busy, 'a worker seen running a row', timeout=120, period=0.01)
+            victim = pid_of[busy()[0]]
+            done_before = rows_done(out)
+            os.kill(victim, signal.SIGKILL)
+        stdout, stderr = run.communicate(timeout=300)
+    finally:
+        stop_process(run)
     assert run.returncode == 0, stderr
     assert done_before < ROWS * WIDTH
     assert f'({ROWS} rows computed, 0 reused)' in stdout
@@ -159,11 +162,12 @@ def test_an_interrupted_map_is_finished_by_a_rerun_computing_only_what_is_missin
     command = [find_executable('lapping_sim', 'lapping-sim'), *MAP, '--workers', '0',
                '--out', str(tmp_path)]
     run = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 120
-    while rows_done(tmp_path) < 2 * WIDTH and time.monotonic() < deadline:
-        time.sleep(0.01)
-    run.send_signal(signal.SIGINT)
-    _, stderr = run.communicate(timeout=60)
+    try:
+        wait_until(lambda: rows_done(tmp_path) >= 2 * WIDTH, 'two rows of the map written',
+                   timeout=120, period=0.01)
+    finally:
+        stop_process(run)   # SIGINT
+    _, stderr = run.communicate()
     assert run.returncode == 130, stderr
     assert 'rerun the same command' in stderr
     kept = rows_done(tmp_path) // WIDTH
@@ -203,8 +207,8 @@ def test_a_different_study_in_the_output_directory_is_refused(reference, tmp_pat
 
 def test_a_map_row_equals_the_sweep_at_the_same_points(reference, tmp_path):
     sweep = tmp_path / 'sweep'
-    lapping_sim('sweep', '--preset', 'paper-regimes', '--amplitude', '0:20:4', '--transient', '0.05',
-                '--window', '0.3', '--workers', '0', '--out', str(sweep))
+    lapping_sim('sweep', '--preset', 'paper-regimes', '--amplitude', '0:20:4',
+                '--transient', '0.05', '--window', '0.3', '--workers', '0', '--out', str(sweep))
     header, *rows = reference.decode().splitlines()
     columns = header.split(',')
     at_4 = [r.split(',') for r in rows if r.split(',')[columns.index('y')] == '4.0']
