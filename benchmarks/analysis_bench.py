@@ -7,8 +7,9 @@ Rosenstein, Welch) is simulated once, then fed chunk by chunk into an Analyser
 (ingest cost) and classified repeatedly (classify cost). realtime_capacity is
 simulated seconds analysed per wall second on one core when every window is
 classified once: the analyser keeps up with a rig running at R x real time if
-realtime_capacity >= R. The last line is machine-readable key=value pairs, the 1-minute
-load average before and after the run among them.
+realtime_capacity >= R. Beside it, Rosenstein's estimate alone on ROSENSTEIN_POINTS points
+of the logistic map at r = 4 (chaotic). The last line is machine-readable key=value pairs,
+the 1-minute load average before and after the run among them.
 """
 
 from __future__ import annotations
@@ -19,18 +20,29 @@ import statistics
 import time
 from typing import Any
 
+import numpy as np
+
+from common import load_fields, machine_load
+from lapping_sim.analysis.lyapunov import rosenstein
 from lapping_sim.analysis.settings import DEFAULT_SETTINGS, REFRESH_PERIOD, AnalysisSettings
 from lapping_sim.analysis.stream import Analyser, chunks_from_rig
 from lapping_sim.core.params import DEFAULT_PUBLISH_SAMPLE_RATE
 from lapping_sim.core.presets import load_preset
 from lapping_sim.core.rig import LappingRig
 
-from common import load_fields, machine_load
-
 SAMPLE_RATE = DEFAULT_PUBLISH_SAMPLE_RATE   # Hz, what the simulator node publishes by default
 CHUNK_SECONDS = 0.01   # s simulated per chunk (node: chunk_period 0.01 s x real_time_factor 1)
 AMPLITUDE = 16.5            # N m, chaotic on paper-regimes: the most expensive verdict
 TRANSIENT_SECONDS = 0.2     # s simulated before the window
+ROSENSTEIN_POINTS = 5000
+
+
+def logistic_series(points: int, x: float = 0.3, transient: int = 1000) -> np.ndarray:
+    """points iterates of x -> 4 x (1 - x) after transient ones."""
+    out = np.empty(transient + points)
+    for i in range(len(out)):
+        x = out[i] = 4.0 * x * (1.0 - x)
+    return out[transient:]
 
 
 def run_benchmark(sample_rate: float = SAMPLE_RATE, amplitude: float = AMPLITUDE,
@@ -64,6 +76,11 @@ def run_benchmark(sample_rate: float = SAMPLE_RATE, amplitude: float = AMPLITUDE
         verdict = analyser.classify()
         classify.append(time.perf_counter() - start)
     assert verdict is not None
+    series, exponent_times = logistic_series(ROSENSTEIN_POINTS), []
+    for _ in range(max(1, rounds)):
+        start = time.perf_counter()
+        exponent = rosenstein(series, max_points=ROSENSTEIN_POINTS).exponent_per_sample
+        exponent_times.append(time.perf_counter() - start)
     classify_s = statistics.median(classify)
     ingest_per_sim_s = statistics.median(ingest) / simulated
     window = verdict.window_length
@@ -83,6 +100,8 @@ def run_benchmark(sample_rate: float = SAMPLE_RATE, amplitude: float = AMPLITUDE
                                         if 10.0 * ingest_per_sim_s < 1.0 else math.inf),
         'regime': verdict.regime_name,
         'amplitude_n_m': amplitude,
+        'rosenstein_5000_ms': statistics.median(exponent_times) * 1e3,
+        'rosenstein_5000_exponent': exponent,   # ln 2 = 0.693 per iterate
     }
 
 
@@ -99,8 +118,11 @@ def report(figures: dict[str, Any], load_before: float) -> list[str]:
         f'({"keeps" if figures["keeps_up_at_10x"] else "does not keep"} up at 10x; at 10x, '
         f'verdicts no more often than every {figures["min_refresh_period_at_10x_s"]:.3f} s '
         f'simulated)',
+        f'Rosenstein on {ROSENSTEIN_POINTS} points: {figures["rosenstein_5000_ms"]:.1f} ms '
+        f'(exponent {figures["rosenstein_5000_exponent"]:.3f} per iterate, ln 2 = 0.693)',
         f'classify_ms={figures["classify_ms"]:.2f} window_s={figures["window_s"]:.4f} '
-        f'realtime_capacity={figures["realtime_capacity"]:.2f} {load_fields(load_before)}',
+        f'realtime_capacity={figures["realtime_capacity"]:.2f} '
+        f'rosenstein_5000_ms={figures["rosenstein_5000_ms"]:.2f} {load_fields(load_before)}',
     ]
 
 

@@ -7,13 +7,19 @@
 2. If the simulator executable is installed: simulator and recorder as `ros2 run`
    starts them, at the simulator's default rate, on a ROS domain no process uses;
    the recorder's CPU share (fraction of one core, from /proc) over a steady
-   window, and what it received and missed.
+   window, and what it received and missed; how far past its SIGINT the bag goes
+   (publish time of its last message less the time of the signal: the recorder's
+   reaction); and, from a second recorder beside it killed with SIGKILL at the same
+   moment and repaired with `lapping-bag recover`, how much a kill costs (the time of
+   the kill less the log time of the last message kept: at most flush_period, 1 s, on
+   an idle machine).
 
 The last line printed is one JSON object with every figure and the 1-minute load average
 before and after the run.
 """
 
 import argparse
+import glob
 import json
 import os
 import shutil
@@ -24,11 +30,13 @@ import sys
 import tempfile
 import time
 
+from mcap.reader import make_reader
 import numpy as np
 
 from common import cpu_seconds, executable, machine_load
 from lapping_sim.bag.cdr import header_sequence_offset
 from lapping_sim.bag.metadata import BagMetadata
+from lapping_sim.bag.replay import read_messages
 from lapping_sim.bag.writer import BagWriter
 from lapping_sim.cli.processes import LaunchError
 from lapping_sim.interface import FORCE_TOPIC, TOPIC_TYPES, absolute
@@ -90,6 +98,15 @@ def writer_throughput(directory, compression, messages=50000, samples=200, flush
             'bytes_on_disk': on_disk, 'compression_ratio': payload / on_disk}
 
 
+def last_publish_time(bag_dir):
+    """ns, wall clock: the latest publish time (the writer's source timestamp) in a bag."""
+    latest = 0
+    for path in glob.glob(os.path.join(bag_dir, '*.mcap')):
+        with open(path, 'rb') as f:
+            latest = max([latest] + [m.publish_time for _, _, m in make_reader(f).iter_messages()])
+    return latest
+
+
 def free_domain(candidates=range(233 - 1, 200, -1)):
     """A ROS domain in which no participant shows up within a second."""
     for domain in candidates:
@@ -109,10 +126,15 @@ def recorder_cpu(directory, window=10.0, write=print):
         return {'skipped': str(error)}
     env = dict(os.environ, ROS_DOMAIN_ID=str(free_domain()), PYTHONUNBUFFERED='1')
     bag_dir = os.path.join(directory, 'live')
-    logs = {n: open(os.path.join(directory, f'{n}.log'), 'w+') for n in ('sim', 'rec', 'rec_out')}
+    killed_dir = os.path.join(directory, 'killed')
+    logs = {n: open(os.path.join(directory, f'{n}.log'), 'w+')
+            for n in ('sim', 'rec', 'rec_out', 'killed')}
     sim = subprocess.Popen([simulator], env=env, stdout=logs['sim'], stderr=subprocess.STDOUT)
     rec = subprocess.Popen([recorder, '--ros-args', '-p', f'output:={bag_dir}'], env=env,
                            stdout=logs['rec_out'], stderr=logs['rec'])
+    killed = subprocess.Popen([recorder, '--ros-args', '-p', f'output:={killed_dir}',
+                               '-r', '__node:=killed_recorder'], env=env,
+                              stdout=logs['killed'], stderr=subprocess.STDOUT)
     try:
         deadline = time.monotonic() + 90
         while time.monotonic() < deadline and f'recording {TOPIC}' not in open(
@@ -125,10 +147,11 @@ def recorder_cpu(directory, window=10.0, write=print):
         time.sleep(window)
         c1, s1, w1 = cpu_seconds(rec.pid), cpu_seconds(sim.pid), time.monotonic()
     finally:
-        for proc in (rec, sim):
+        signalled = time.time_ns()
+        for proc, sig in ((killed, signal.SIGKILL), (rec, signal.SIGINT), (sim, signal.SIGINT)):
             if proc.poll() is None:
-                proc.send_signal(signal.SIGINT)
-        for proc in (rec, sim):
+                proc.send_signal(sig)
+        for proc in (killed, rec, sim):
             try:
                 proc.wait(30)
             except subprocess.TimeoutExpired:
@@ -139,6 +162,9 @@ def recorder_cpu(directory, window=10.0, write=print):
     write(report.strip())
     meta = BagMetadata.load(bag_dir)
     force = meta.topics.get(TOPIC)
+    subprocess.run([executable('lapping-bag'), 'recover', killed_dir], capture_output=True,
+                   check=True, timeout=300)
+    killed_kept = list(read_messages(killed_dir, {TOPIC}))
     return {'recorder_cpu_share': (c1 - c0) / (w1 - w0),
             'simulator_cpu_share': (s1 - s0) / (w1 - w0),
             'window_s': w1 - w0, 'bag_messages': meta.message_count,
@@ -147,7 +173,9 @@ def recorder_cpu(directory, window=10.0, write=print):
             'bag_bytes_per_s': sum(os.path.getsize(os.path.join(bag_dir, f.path))
                                    for f in meta.files) / (meta.duration / 1e9),
             'missed': sum(int(line.split('missed ')[1].split()[0]) for line in report.splitlines()
-                          if 'missed ' in line)}
+                          if 'missed ' in line),
+            'past_sigint_ms': (last_publish_time(bag_dir) - signalled) / 1e6,
+            'sigkill_loss_s': (signalled - max(t for _, t, _ in killed_kept)) / 1e9}
 
 
 def main(argv=None):
@@ -173,8 +201,9 @@ def main(argv=None):
                 print(f'recorder at the default rig rate: {100 * r["recorder_cpu_share"]:.1f} % '
                       f'of one core (simulator {100 * r["simulator_cpu_share"]:.1f} %), '
                       f'{r["force_messages_per_s"]:.0f} force messages/s, '
-                      f'{r["bag_bytes_per_s"] / 1e3:.0f} kB/s to disk, missed {r["missed"]}',
-                      flush=True)
+                      f'{r["bag_bytes_per_s"] / 1e3:.0f} kB/s to disk, missed {r["missed"]}; '
+                      f'the bag ends {r["past_sigint_ms"]:.0f} ms after SIGINT; a SIGKILL lost '
+                      f'the last {r["sigkill_loss_s"]:.2f} s', flush=True)
     results['load_after'] = machine_load()
     print(json.dumps(results))
     return 0

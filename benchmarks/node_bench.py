@@ -14,7 +14,10 @@ subscribes to the force and deflection topics like a recorder:
    no sequence gap on either topic; the ramp runs twice, with integrate_ahead off
    (every chunk integrated in the timer's callback) and on (the node's default);
 4. before all that, in this process, where one chunk's time goes: the kernel, building
-   its messages, serialising them (a 50x chunk of 0.5 s simulated at 0 and 10 N m).
+   its messages, serialising them (a 50x chunk of 0.5 s simulated at 0 and 10 N m);
+5. and, on a simulator of its own in lockstep, what a step of the most chunks allowed
+   (minutes of work) leaves responsive: how long a parameter get takes to be answered
+   meanwhile, and how long the process takes to exit after SIGTERM.
 
 Prints the figures, then one JSON line with all of them and the 1-minute load average
 before and after.
@@ -34,6 +37,7 @@ import tempfile
 import time
 
 from lapping_msgs.msg import LappingForce, MeshDeflection
+from lapping_msgs.srv import Step
 import numpy as np
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
@@ -50,6 +54,7 @@ from lapping_sim.ros.messages import chunk_messages
 from lapping_sim.ros.probe import ProbeNode
 
 FACTORS = (1, 2, 5, 10, 15, 20, 25, 30, 40, 50, 60, 70, 80, 100)
+STEP_CHUNKS, STEP_RTF = 10000, 50.0   # the long step: 5000 s simulated
 Received = namedtuple('Received', 'wall stamp sequence sample_period amplitude')
 SIMULATOR = '/simulator'   # the node benchmarked, started under this name
 
@@ -190,6 +195,43 @@ def highest_factor(probe, factors, window, mode):
     return best, tried
 
 
+def long_step(domain_id, gets=20):
+    """Parameter get round trips (s) during a long lockstep step, the wall s from SIGTERM to
+    the exit of the process, and its exit status."""
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id))
+    log = tempfile.TemporaryFile('w+')
+    proc = subprocess.Popen([executable('simulator'), '--ros-args', '-r', '__ns:=/stepping',
+                             '-p', 'lockstep:=true', '-p', f'real_time_factor:={STEP_RTF}'],
+                            env=env, stdout=log, stderr=log)
+    probe = ProbeNode('node_bench_stepper', domain_id, period=0.01)
+    try:
+        stepper = probe.node.create_client(Step, '/stepping/lapping/step')
+        parameters = AsyncParameterClient(probe.node, '/stepping/simulator')
+        if not (probe.spin_until(stepper.service_is_ready, 60.0)
+                and probe.spin_until(parameters.services_are_ready, 60.0)):
+            raise TimeoutError('the stepping simulator did not come up')
+        stepping = stepper.call_async(Step.Request(chunks=STEP_CHUNKS))
+        answers = []
+        for _ in range(gets):
+            asked = time.monotonic()
+            future = parameters.get_parameters(['real_time_factor'])
+            if not probe.spin_until(future.done, 60.0):
+                raise TimeoutError('no answer to a parameter get during the step')
+            answers.append(time.monotonic() - asked)
+        if stepping.done():
+            raise RuntimeError('the step ended before it was measured')
+        signalled = time.monotonic()
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(60)
+        return np.array(answers), time.monotonic() - signalled, proc.returncode
+    finally:
+        probe.close()
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        log.close()
+
+
 def sequence_gaps(sequences):
     """Places where a sequence number is not the one before plus 1 (-1: too few to tell)."""
     return int(np.sum(np.diff(sequences) != 1)) if len(sequences) > 1 else -1
@@ -216,6 +258,10 @@ def main(argv=None):
         print(f'one 0.5 s chunk at T_a={amplitude:g} N m: kernel {figures["kernel_ms"]:.2f} ms, '
               f'messages {figures["messages_ms"]:.2f} ms, '
               f'serialise {figures["serialize_ms"]:.2f} ms')
+    answers, stop_s, stop_status = long_step(args.domain_id)
+    print(f'during a {STEP_CHUNKS}-chunk lockstep step: a parameter get answered in p50 '
+          f'{1e3 * np.median(answers):.1f} ms, max {1e3 * answers.max():.1f} ms; SIGTERM to exit '
+          f'{1e3 * stop_s:.0f} ms (exit status {stop_status})', flush=True)
     env = dict(os.environ, ROS_DOMAIN_ID=str(args.domain_id))
     log = tempfile.TemporaryFile('w+')
     proc = subprocess.Popen([executable('simulator'), '--ros-args',
@@ -266,6 +312,9 @@ def main(argv=None):
                           'cpu_share_at_real_time': round(cpu['ahead'], 4),
                           'cpu_share_at_real_time_in_place': round(cpu['in_place'], 4),
                           'sample_rate_hz': rate,
+                          'step_parameter_get_p50_ms': round(1e3 * np.median(answers), 3),
+                          'step_parameter_get_max_ms': round(1e3 * answers.max(), 3),
+                          'step_sigterm_exit_ms': round(1e3 * stop_s, 1),
                           'chunk_profile': profile, 'factors': tried,
                           'load_before': load_before, 'load_after': machine_load()}))
         return 0

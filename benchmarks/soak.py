@@ -13,29 +13,28 @@ less the median over the first cycle after the warm-up (see Usage.growth). The l
 
     soak_lost=<data messages missing from the bag> rss_growth_mb_max=<MB, worst node>
     rtf_median=<achieved real-time factor> analyser_dropped=<chunks> verdicts_skipped=<n>
+    simulated_s=<the rig's simulated time at the end>
     load_before=<1-minute load average at the start> load_after=<at the end>
 """
 
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass, field
+from datetime import datetime
 import json
 import math
+from pathlib import Path
 import statistics
 import sys
 import time
-from dataclasses import dataclass, field
-from datetime import datetime
-from pathlib import Path
 
+from common import cpu_seconds, machine_load, rss_mb
 from lapping_sim.bag.replay import read_messages
 from lapping_sim.cli.processes import ProcessGroup
 from lapping_sim.cli.rig import CONSUMERS
 from lapping_sim.interface import RIG_DATA_TOPICS
 from lapping_sim.ros.rig_monitor import Monitor
-
-from common import cpu_seconds, machine_load, rss_mb
-
 
 AMPLITUDES = (0.0, 10.0, 16.5)
 NODES = ('simulator', 'analyser', 'recorder', 'scenario_player')
@@ -137,6 +136,7 @@ def run(args: argparse.Namespace) -> int:
         print(monitor.finish(), flush=True)   # the bag ends where the rig did
         analyser = {name: values for name, values in diagnostics.items()
                     if name.startswith('analyser: ')}
+        simulated = float(diagnostics.get('simulator: rig', {}).get('sim_time', math.nan))
     finally:
         codes = processes.stop_all()
         monitor.close()
@@ -158,6 +158,7 @@ def run(args: argparse.Namespace) -> int:
     summary = {'soak_lost': lost, 'rss_growth_mb_max': round(max(growth.values()), 2),
                'rtf_median': round(statistics.median(rtf), 3) if rtf else math.nan,
                'analyser_dropped': dropped, 'verdicts_skipped': skipped,
+               'simulated_s': round(simulated, 3),
                'load_before': round(load_before, 2), 'load_after': round(machine_load(), 2)}
     (output / 'soak.json').write_text(json.dumps({
         'summary': summary, 'growth_mb': growth, 'bag': bag, 'analyser': analyser,

@@ -1,15 +1,19 @@
 """Rosenstein's largest Lyapunov exponent on maps and flows with known exponents."""
 
 import math
-import time
 
 import numpy as np
 import pytest
 
 from analysis_support import henon, logistic, lorenz_x, quasi_periodic
 from lapping_sim.analysis.errors import AnalysisError, InsufficientDataError
-from lapping_sim.analysis.lyapunov import (delay_embedding, embedding_lag, flow_lyapunov,
-                                           mean_period, rosenstein)
+from lapping_sim.analysis.lyapunov import (
+    delay_embedding,
+    embedding_lag,
+    flow_lyapunov,
+    mean_period,
+    rosenstein,
+)
 
 
 def test_logistic_r4_gives_ln2():
@@ -54,11 +58,11 @@ def test_sampled_sine_flow_is_not_chaotic():
     assert not estimate.significant
 
 
-def test_5000_points_in_well_under_a_second():
-    series = logistic(4.0, 5000)
-    start = time.perf_counter()
-    rosenstein(series, max_points=5000)
-    assert time.perf_counter() - start < 0.5
+def test_5000_points_give_ln2_as_3000_do():
+    """How long they take: benchmarks/analysis_bench.py (rosenstein_5000_ms)."""
+    estimate = rosenstein(logistic(4.0, 5000), max_points=5000)
+    assert estimate.exponent_per_sample == pytest.approx(math.log(2), rel=0.15)
+    assert estimate.significant
 
 
 def test_delay_embedding_rows():

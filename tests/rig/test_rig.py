@@ -2,27 +2,33 @@
 
 import math
 import os
-import re
-import subprocess
 from pathlib import Path
+import re
+import signal
+import subprocess
 
-import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+import pytest
 
 from lapping_sim.bag.replay import read_messages
 from lapping_sim.cli.analyse import analyse
-from ros_run import domain_for
+from ros_run import domain_for, stop_process
+from waiting import wait_until
+
+pytestmark = pytest.mark.slow   # the whole rig, end to end
 
 REPO = Path(__file__).resolve().parents[2]
 DATA_TOPICS = ('/lapping/force', '/lapping/deflection', '/lapping/poincare')
 REGIME_TOPIC = '/lapping/regime'
+STEP_DURATION = 2.5   # s of simulated time per amplitude
 
 
 @pytest.fixture(scope='module')
 def run(tmp_path_factory):
     output = tmp_path_factory.mktemp('rig')
-    result = subprocess.run([str(REPO / 'launch_scripts' / 'rig'), '--step-duration', '2.5',
+    result = subprocess.run([str(REPO / 'launch_scripts' / 'rig'),
+                             '--step-duration', str(STEP_DURATION),
                              '--real-time-factor', '2', '--output', str(output)],
                             capture_output=True, text=True, timeout=600,
                             env=dict(os.environ, ROS_DOMAIN_ID=str(domain_for('rig'))))
@@ -45,16 +51,18 @@ def test_the_rig_finds_the_three_regimes_in_order(run):
 
 def test_no_process_is_left_behind(run):
     _, output = run
-    pids = [int(line.split()[1]) for line in (output / 'logs' / 'pids.txt').read_text().splitlines()]
+    pids = [int(line.split()[1])
+            for line in (output / 'logs' / 'pids.txt').read_text().splitlines()]
     assert len(pids) == 4
     for pid in pids:
-        assert not Path(f'/proc/{pid}').exists() or 'Z' in Path(f'/proc/{pid}/stat').read_text().split()[2]
+        stat = Path(f'/proc/{pid}/stat')
+        assert not stat.exists() or 'Z' in stat.read_text().split()[2]
 
 
 def test_nothing_is_lost_and_every_message_decodes_with_mcap(run):
     result, output = run
     sequences = {topic: [] for topic in DATA_TOPICS}
-    counts = {}
+    counts, covered = {}, 0.0   # s of simulated time up to the end of the last force chunk
     for mcap_file in sorted((output / 'bag').glob('*.mcap')):
         with open(mcap_file, 'rb') as f:
             reader = make_reader(f, decoder_factories=[DecoderFactory()])
@@ -62,11 +70,17 @@ def test_nothing_is_lost_and_every_message_decodes_with_mcap(run):
                 counts[channel.topic] = counts.get(channel.topic, 0) + 1
                 if channel.topic in sequences:
                     sequences[channel.topic].append(message.sequence)
+                if channel.topic == '/lapping/force':
+                    stamp = message.header.stamp
+                    covered = max(covered, stamp.sec + 1e-9 * stamp.nanosec
+                                  + len(message.force) * message.sample_period)
+    schedule_end = 3 * STEP_DURATION - 1e-9   # the three amplitudes of the default scenario
     for topic, seen in sequences.items():
         assert seen == list(range(1, len(seen) + 1)), topic    # from the first chunk, no gap
-    assert len(sequences['/lapping/force']) >= 375     # 7.5 s in chunks of 2 x 10 ms
+    assert schedule_end <= covered, f'the bag ends at {covered} s of the 7.5 s schedule'
     # the rig paused the simulator and waited: the bag ends at its last chunk
-    last = int(re.search(r'^simulator paused at .* \(chunk (\d+)\)', result.stdout, re.MULTILINE)[1])
+    last = int(re.search(r'^simulator paused at .* \(chunk (\d+)\)', result.stdout,
+                         re.MULTILINE)[1])
     assert len(sequences['/lapping/force']) == len(sequences['/lapping/deflection']) == last
     assert {'/clock', '/diagnostics', REGIME_TOPIC, '/lapping/ultrasonic_amplitude'} <= set(counts)
 
@@ -83,7 +97,8 @@ def test_online_and_offline_verdicts_are_the_same(run):
             continue
         matched += 1
         m = live[stamp]
-        assert (m.regime, m.period, m.contact_type) == (verdict.regime, verdict.period, verdict.contact_type)
+        assert (m.regime, m.period, m.contact_type) == (verdict.regime, verdict.period,
+                                                        verdict.contact_type)
         for name in ('zero_one_k', 'lyapunov_exponent', 'confidence', 'peak_force'):
             a, b = getattr(m, name), getattr(verdict, name)
             assert (math.isnan(a) and math.isnan(b)) or a == b, name
@@ -97,18 +112,18 @@ def test_online_and_offline_verdicts_are_the_same(run):
 
 
 def test_an_interrupted_rig_stops_every_process(tmp_path):
-    import signal
-    import time
     rig = subprocess.Popen([str(REPO / 'launch_scripts' / 'rig'), '--output', str(tmp_path)],
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                            env=dict(os.environ, ROS_DOMAIN_ID=str(domain_for('rig_interrupted'))))
     pids_file = tmp_path / 'logs' / 'pids.txt'
-    deadline = time.monotonic() + 120
-    while not (pids_file.exists() and len(pids_file.read_text().splitlines()) == 4):
-        assert time.monotonic() < deadline and rig.poll() is None
-        time.sleep(0.2)
-    rig.send_signal(signal.SIGTERM)
-    _, err = rig.communicate(timeout=60)
+    try:
+        wait_until(lambda: rig.poll() is not None or (
+            pids_file.exists() and len(pids_file.read_text().splitlines()) == 4),
+            'the rig listing its four processes', timeout=120)
+        assert rig.poll() is None, rig.communicate()
+    finally:
+        stop_process(rig, signal.SIGTERM)
+    _, err = rig.communicate()
     assert rig.returncode == 130 and 'interrupted' in err
     for line in pids_file.read_text().splitlines():
         pid = int(line.split()[1])
@@ -118,7 +133,8 @@ def test_an_interrupted_rig_stops_every_process(tmp_path):
 def test_the_rig_with_its_controller_settles_where_the_core_predicts(tmp_path):
     from lapping_sim.control.offline import report, run_offline
     result = subprocess.run([str(REPO / 'launch_scripts' / 'rig'), '--controller',
-                             '--output', str(tmp_path)], capture_output=True, text=True, timeout=600,
+                             '--output', str(tmp_path)], capture_output=True, text=True,
+                            timeout=600,
                             env=dict(os.environ, ROS_DOMAIN_ID=str(domain_for('rig'))))
     assert result.returncode == 0, result.stdout + result.stderr
     settled = [line for line in result.stdout.splitlines() if 'settled amplitude=' in line]
