@@ -139,7 +139,8 @@ def test_a_killed_simulator_is_noticed_and_a_restarted_one_recovers(rig):
         if t >= killed and level == WARN and name.endswith(force):
             first_warns.setdefault(name, silent)
     assert set(first_warns) == {f'analyser: {force}', f'recorder: {force}'}, rig.changes[-6:]
-    assert all(float(s) > STALE_TIMEOUT for s in first_warns.values()), first_warns
+    # silent_s is rounded to 0.1 s, so a silence just past the limit reads as the limit
+    assert all(float(s) >= STALE_TIMEOUT for s in first_warns.values()), first_warns
     # the stale verdict is published before the first stale report, but on another topic,
     # so it may be taken after it
     assert rig.spin_until(lambda: rig.verdicts[-1].regime_name != 'no separation')
