@@ -39,6 +39,6 @@ def test_a_short_soak_holds_memory_and_loses_nothing(tmp_path):
         assert growth < 5.0, (node, growth, report['usage'][node]['rss_mb'])
     assert float(last['rss_growth_mb_max']) == pytest.approx(max(report['growth_mb'].values()),
                                                              abs=0.01)
-    # measured, not judged (see the README), but a factor: a slow machine lags behind real
+    # measured, not judged (see docs/benchmarks.md), but a factor: a slow machine lags behind real
     # time, nothing runs ahead of it
     assert 0 < float(last['rtf_median']) <= 1.05 and math.isfinite(float(last['rtf_median']))

@@ -102,7 +102,7 @@ def test_a_simulator_with_the_users_transports_keeps_them(ros, start_simulator, 
 
 
 def test_a_killed_simulators_segments_stay_until_fastdds_shm_clean(ros, tmp_path):
-    # the README's remedy for a simulator killed with SIGKILL: Fast DDS's own zombie cleaner
+    # docs/reference.md's remedy for a simulator killed with SIGKILL: Fast DDS's own zombie cleaner
     forces = ros.collect(LappingForce, '/killed/lapping/force')
     sim = Simulator(tmp_path / 'simulator.log', namespace='/killed')
     try:

@@ -7,7 +7,7 @@
   16 bytes a sample), and a message larger than the segment leaves shared memory for UDP
   on the loopback in 64 KiB fragments. Reliable delivery of those stalled under load and
   then overflowed the 100-deep history: sequence gaps at 40x to 60x after a minute or so
-  (README, "The simulator node"). With this segment a chunk of up to about two million
+  (docs/reference.md, "simulator"). With this segment a chunk of up to about two million
   samples (20 s simulated at 100 kHz) stays in shared memory.
 
   The simulator uses this file only when the environment names no Fast DDS configuration

@@ -1,7 +1,7 @@
 """Every node's parameter table (specs of lapping_sim.ros.parameters), each node's check of
-its whole configuration, and the README's tables generated from them:
+its whole configuration, and the reference's tables generated from them:
 `python -m lapping_sim.ros.node_parameters` prints the tables (tests/params checks that
-README.md holds exactly this text).
+docs/reference.md holds exactly this text).
 
 Adding a parameter is one entry here; the node reads it as node.p[name].
 
@@ -294,7 +294,7 @@ def check_search(values: dict[str, Any], changed: set[str]) -> None:
     search_settings(values)
 
 
-# -- the README's tables -------------------------------------------------------------------
+# -- the reference's tables ----------------------------------------------------------------
 
 FOOTNOTE = ('\\* also refused where, together with the other parameters, the constraint its '
             'description states (`ros2 param describe`) is not met.')

@@ -230,7 +230,7 @@ class NodeParameters:
 
 
 def markdown_table(specs: Sequence[Spec]) -> str:
-    """Rows name | unit | range | default | description, for the README."""
+    """Rows name | unit | range | default | description, for docs/reference.md."""
     rows = ['| parameter | unit | range | default | description |',
             '| --- | --- | --- | --- | --- |']
     for s in specs:

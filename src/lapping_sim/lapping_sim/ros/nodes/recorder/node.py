@@ -1,15 +1,5 @@
 """The recorder node (`ros2 run lapping_sim recorder`): topics into a rosbag2 MCAP bag.
 
-Parameters (--ros-args -p NAME:=VALUE):
-  topics            topics to record (default: the rig's, /clock, /diagnostics)
-  output            bag directory, must not exist (default rosbag2_<date>-<time>)
-  max_bag_size      split at this many bytes per file (0: never)
-  max_bag_duration  split at this many seconds per file (0: never)
-  compression       zstd (default) or none: MCAP chunk compression
-  flush_period      s between chunk writes (1.0): a SIGKILL loses at most this much
-  stale_timeout     s an expected_topics topic (the data topics) may be silent (2.0)
-  expected_topics   topics whose silence turns their /diagnostics status WARN
-
 Topics are subscribed once published (on the rig's own topics: publishers of the rig's type
 only), with their QoS, and written as received. Gaps, restarts, silence and ignored
 publishers go to /diagnostics (1 Hz) and stdout at exit. SIGINT or SIGTERM finish the bag
@@ -38,8 +28,9 @@ from lapping_sim.ros.native_heap import bound_native_heap, trim_native_heap
 from lapping_sim.ros.node_main import run
 from lapping_sim.ros.node_parameters import RECORDER
 from lapping_sim.ros.nodes.recorder.publisher_choice import take_publishers
-from lapping_sim.ros.parameters import NodeParameters
+from lapping_sim.ros.parameters import NodeParameters, help_lines
 
+HELP = '\nParameters (name, default, description):\n' + '\n'.join(help_lines(RECORDER))
 DEPTH = 1000            # subscription history: a burst the callbacks fall behind on is kept
 DISCOVERY_PERIOD = 0.5  # s between looks at the publishers of every topic
 DRAIN_SECONDS = 2.0     # s at most spent, after SIGINT or SIGTERM, taking what is queued
@@ -141,7 +132,8 @@ class Recorder(Node):
 
 def main(args=None):
     # output path, disk full: exit 1 with the message (a bad parameter exits 2, as every node)
-    return run(Recorder, 'recorder', __doc__, args, failures=(BagError, ValueError, TypeError))
+    return run(Recorder, 'ros2 run lapping_sim recorder', __doc__ + HELP, args,
+               failures=(BagError, ValueError, TypeError))
 
 
 if __name__ == '__main__':

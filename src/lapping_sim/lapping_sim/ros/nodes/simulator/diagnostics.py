@@ -1,5 +1,5 @@
 """The simulator's /diagnostics status, named '<node>: rig' as diagnostic_updater names a
-task: health, pace, start-up, commands, counts (keys in README.md)."""
+task: health, pace, start-up, commands, counts (keys in docs/reference.md)."""
 
 from lapping_sim.bag.stats import ERROR, OK, WARN
 from lapping_sim.ros.diagnostics import diagnostic_array

@@ -3,7 +3,7 @@
 Every chunk_period of wall time it integrates real_time_factor x chunk_period of
 simulated time with the core, carrying the state, and publishes the chunk,
 /clock and /diagnostics; it takes T_a commands and offers pause, resume, step
-and reset for controller-in-the-loop tests. README.md ("The simulator node")
+and reset for controller-in-the-loop tests. docs/reference.md ("simulator")
 documents stamps, QoS, start-up, command accounting, stepping and parameter changes.
 """
 
