@@ -78,3 +78,20 @@ def test_warm_loads_every_kernel_from_the_cache_setup_filled():
     assert int(result.stdout.split(': ')[1].split()[0]) >= 3, result.stdout  # advance, exact, ...
     assert run('--help').returncode == 0
     assert run('--bogus').returncode == 2
+
+
+def test_a_reader_that_stops_reading_ends_a_command_quietly():
+    # `lapping-bag info | head`: more than a pipe holds, then the reader goes
+    writer = ('from lapping_sim.cli.command import run_command\n'
+              'def command():\n'
+              '    for i in range(100_000):\n'
+              '        print("line", i)\n'
+              '    return 0\n'
+              'raise SystemExit(run_command("tool", command, ()))\n')
+    proc = subprocess.Popen([sys.executable, '-c', writer], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    assert proc.stdout.readline() == b'line 0\n'
+    proc.stdout.close()
+    stderr = proc.stderr.read().decode()
+    assert proc.wait(60) == 141, stderr
+    assert stderr == ''
