@@ -62,7 +62,9 @@ def main(argv=None):
         probe.spin_until(flooding.is_set, math.inf)
         start = len(forces)
         probe.spin_for(args.seconds)
-        flooder.join(60)
+        # spin while the flooder finishes: a bare join would leave the chunks unread
+        probe.spin_until(lambda: not flooder.is_alive(), 60)
+        flooder.join()
         sent = sent.value
         flood_rtf = fit(forces[start:])
         probe.spin_for(3.0)   # the last commands and two /diagnostics periods
