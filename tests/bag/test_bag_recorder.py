@@ -237,7 +237,7 @@ def test_unwritable_or_existing_output_is_a_clear_error(tmp_path):
 def test_recorder_help():
     out = subprocess.run([find_executable('lapping_sim', 'recorder'), '--help'],
                          capture_output=True, text=True, timeout=60)
-    assert out.returncode == 0 and 'usage: recorder' in out.stdout
+    assert out.returncode == 0 and 'usage: ros2 run lapping_sim recorder' in out.stdout
     for name in ('topics', 'output', 'max_bag_size', 'max_bag_duration', 'compression',
                  'flush_period'):
         assert name in out.stdout

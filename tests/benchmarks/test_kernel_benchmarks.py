@@ -1,8 +1,10 @@
 """The kernel's benchmarks run as their heads say and print figures that hold together
 (their speeds are measured, never asserted)."""
 
+import os
 from pathlib import Path
 import re
+import signal
 import statistics
 import subprocess
 import sys
@@ -13,8 +15,17 @@ BENCHMARKS = Path(__file__).resolve().parents[2] / 'benchmarks'
 
 
 def run(script, *args):
-    done = subprocess.run([sys.executable, str(BENCHMARKS / script), *args], capture_output=True,
-                          text=True, timeout=900)
+    """script's completed run; one that hangs is stopped with its workers (its own group)."""
+    proc = subprocess.Popen([sys.executable, str(BENCHMARKS / script), *args], text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True)
+    try:
+        stdout, stderr = proc.communicate(timeout=900)   # a hang detector: compiles included
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        stdout, stderr = proc.communicate()
+        pytest.fail(f'{script} {" ".join(args)} still ran after 900 s:\n{stderr[-2000:]}')
+    done = subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
     assert done.returncode == 0, done.stderr
     return done
 

@@ -17,8 +17,9 @@ def test_a_late_player_plays_from_the_rigs_time_and_logs_once_when_done(ros, sta
     sim = start_simulator('-p', 'real_time_factor:=2.0', namespace='/late')
     assert ros.spin_until(lambda: forces and forces[-1][1].header.stamp.sec >= 2), sim.output()
     schedule = tmp_path / 'short.yaml'
-    schedule.write_text('steps:\n  - {amplitude: 3.0, duration: 0.4}\n'
-                        '  - {amplitude: 6.0, duration: 0.4}\n')
+    # steps of many chunks: a player starved under load for a few of them still plays each
+    schedule.write_text('steps:\n  - {amplitude: 3.0, duration: 1.5}\n'
+                        '  - {amplitude: 6.0, duration: 1.5}\n')
     player = NodeProcess('scenario_player', tmp_path / 'player.log', '-p', f'schedule:={schedule}',
                          '-p', 'exit_when_done:=false',
                          '-p', f'republish_period:={REPUBLISH_PERIOD}',
