@@ -8,6 +8,7 @@ Every failure is a BagError (bag.errors) whose message says which bag and why.
 from __future__ import annotations
 
 from collections.abc import Iterator
+from contextlib import contextmanager
 import os
 from pathlib import Path
 from typing import Any
@@ -50,24 +51,38 @@ def typestore() -> Any:
     return store
 
 
-def read_messages(bag: str | Path, topics: set[str]) -> Iterator[tuple[str, int, Any]]:
-    """(topic, log time in ns, decoded message) of the given topics, in log-time order."""
-    path = Path(bag)
+@contextmanager
+def _reader(path: Path) -> Iterator[Any]:
+    """A rosbags Reader open on the bag; every failure a BagError naming the bag."""
     if not path.exists():
         raise BagPathError(f'no bag at {str(path)!r}')
-    store = typestore()
     try:
         with Reader(path) as reader:
-            connections = [c for c in reader.connections if c.topic in topics]
-            if not connections:
-                present = sorted({c.topic for c in reader.connections}) or ['none']
-                raise BagContentError(f'bag {str(path)!r} has none of the topics {sorted(topics)}; '
-                               f'it has: {", ".join(present)}')
-            for connection, timestamp, raw in reader.messages(connections=connections):
-                yield connection.topic, timestamp, store.deserialize_cdr(raw, connection.msgtype)
+            yield reader
     except BagError:
         raise
     except Exception as error:   # rosbags raises many kinds for damaged or foreign files
         raise BagFormatError(f'cannot read bag {str(path)!r}: {type(error).__name__}: {error} '
                              '(a bag whose recorder died can be repaired with lapping-bag '
                              'recover)') from None
+
+
+def bag_span(bag: str | Path) -> tuple[int, int]:
+    """(first, last) log time of the bag's messages, ns (from its metadata and summaries)."""
+    with _reader(Path(bag)) as reader:
+        return int(reader.start_time), int(reader.end_time)
+
+
+def read_messages(bag: str | Path, topics: set[str]) -> Iterator[tuple[str, int, Any]]:
+    """(topic, log time in ns, decoded message) of the given topics, in log-time order,
+    one at a time: what is held is bounded by the bag's chunk size, not its length."""
+    path = Path(bag)
+    store = typestore()
+    with _reader(path) as reader:
+        connections = [c for c in reader.connections if c.topic in topics]
+        if not connections:
+            present = sorted({c.topic for c in reader.connections}) or ['none']
+            raise BagContentError(f'bag {str(path)!r} has none of the topics {sorted(topics)}; '
+                                  f'it has: {", ".join(present)}')
+        for connection, timestamp, raw in reader.messages(connections=connections):
+            yield connection.topic, timestamp, store.deserialize_cdr(raw, connection.msgtype)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+import gc
 from pathlib import Path
 
 import matplotlib
@@ -51,62 +52,92 @@ def _at_least(ax, xs, ys, span: float) -> None:
             setter(middle - half, middle + half)
 
 
-def plot_analysis(segments: Sequence, verdicts: Sequence, directory: str | Path) -> list[Path]:
-    """Figures of a bag analysis: per segment, and the regime timeline against amplitude."""
+def plot_segment(s, index: int, directory: str | Path) -> Path:
+    """A segment's figure (analyse.Segment, with its bounded sample): phase portrait, Poincare
+    map, the last 5 ms of force and the force spectrum, all from the segment's newest data."""
     from scipy.signal import welch
 
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for i, s in enumerate(segments):
-        x = np.concatenate(s.x)[-200_000:] if s.x else np.empty(0)
-        rate = np.concatenate(s.rate)[-200_000:] if s.rate else np.empty(0)
-        force = np.concatenate(s.force)[-200_000:] if s.force else np.empty(0)
-        px = np.concatenate(s.strobe_x) if s.strobe_x else np.empty(0)
-        pv = np.concatenate(s.strobe_x_dot) if s.strobe_x_dot else np.empty(0)
-        regime = s.final.regime_name if s.final else 'no verdict'
-        fig, ax = plt.subplots(1, 4, figsize=(17, 3.6))
-        if x.size:
-            ax[0].plot(x, rate, lw=0.15)
-            for edge in (-1, 1):
-                ax[0].axvline(edge, color='grey', lw=0.8, ls='--')
-        ax[0].set(xlabel='x = delta / b', ylabel='d delta / dt (m/s)',
-                  title=f'phase portrait, {regime}')
-        ax[1].plot(px, pv, '.', ms=2, color='tab:red')
-        _at_least(ax[1], px, pv, span=0.1)
-        ax[1].set(xlabel='x at strobe', ylabel="x' at strobe",
-                  title=f'Poincare map ({px.size} strobes)')
-        window = force[-int(FORCE_WINDOW_SECONDS / s.sample_period):] if force.size else force
-        ax[2].plot(1e3 * s.sample_period * np.arange(window.size), window, lw=0.6,
-                   color='tab:green')
-        ax[2].set(xlabel='time in the last 5 ms (ms)', ylabel='lapping force (N)',
-                  title='force history')
-        if force.size > 256:
-            freq, psd = welch(force - force.mean(), fs=1 / s.sample_period, nperseg=4096)
-            ax[3].semilogy(freq / 1e3, psd + 1e-300, lw=0.7)
-        ax[3].set(xlabel='frequency (kHz)', ylabel='PSD (N^2/Hz)', title='force spectrum')
-        for a in ax[:3]:
-            a.ticklabel_format(useOffset=False)
-        fig.suptitle(f'T_a = {s.amplitude:g} N m, t = {s.start:.2f} to {s.end:.2f} s')
-        fig.tight_layout()
-        paths.append(directory / f'segment_{i:02d}_Ta_{s.amplitude:g}.png')
-        fig.savefig(paths[-1], dpi=100)
-        plt.close(fig)
-    fig, ax = plt.subplots(figsize=(12, 3.8))
-    times = [v.end_time for v in verdicts]
-    ax.step(times, [v.regime for v in verdicts], where='post', color='tab:purple', label='regime')
+    x, rate, force = s.sample.x.values(), s.sample.rate.values(), s.sample.force.values()
+    px, pv = s.sample.strobe_x.values(), s.sample.strobe_x_dot.values()
+    regime = s.final.regime_name if s.final else 'no verdict'
+    fig, ax = plt.subplots(1, 4, figsize=(17, 3.6))
+    if x.size:
+        ax[0].plot(x, rate, lw=0.15)
+        for edge in (-1, 1):
+            ax[0].axvline(edge, color='grey', lw=0.8, ls='--')
+    ax[0].set(xlabel='x = delta / b', ylabel='d delta / dt (m/s)',
+              title=f'phase portrait, {regime}')
+    ax[1].plot(px, pv, '.', ms=2, color='tab:red')
+    _at_least(ax[1], px, pv, span=0.1)
+    ax[1].set(xlabel='x at strobe', ylabel="x' at strobe",
+              title=f'Poincare map ({_last_of(px.size, s.sample.strobe_x.written)} strobes)')
+    window = force[-int(FORCE_WINDOW_SECONDS / s.sample_period):] if force.size else force
+    ax[2].plot(1e3 * s.sample_period * np.arange(window.size), window, lw=0.6,
+               color='tab:green')
+    ax[2].set(xlabel='time in the last 5 ms (ms)', ylabel='lapping force (N)',
+              title='force history')
+    if force.size > 256:
+        freq, psd = welch(force - force.mean(), fs=1 / s.sample_period, nperseg=4096)
+        ax[3].semilogy(freq / 1e3, psd + 1e-300, lw=0.7)
+    ax[3].set(xlabel='frequency (kHz)', ylabel='PSD (N^2/Hz)',
+              title=f'force spectrum ({_last_of(force.size, s.sample.force.written)} samples)')
+    for a in ax[:3]:
+        a.ticklabel_format(useOffset=False)
+    fig.suptitle(f'T_a = {s.amplitude:g} N m, t = {s.start:.2f} to {s.end:.2f} s')
+    fig.tight_layout()
+    path = directory / f'segment_{index:02d}_Ta_{s.amplitude:g}.png'
+    fig.savefig(path, dpi=100)
+    _discard(fig)
+    return path
+
+
+def _discard(fig) -> None:
+    """Close a figure and free it now: a closed figure lives on in reference cycles, its
+    renderer's buffers (hundreds of MB for a dense line) with it, until the cycle collector
+    runs, so figures drawn one after another would pile up."""
+    plt.close(fig)
+    gc.collect()
+
+
+def _last_of(kept: int, seen: int) -> str:
+    return f'{kept}' if kept == seen else f'last {kept} of {seen}'
+
+
+def plot_timeline(timeline, directory: str | Path) -> Path:
+    """The whole bag (analyse.Timeline): regime against ultrasonic amplitude, and the force's
+    min and max per interval (one interval per verdict or chunk until there are too many,
+    then each spans more, so every peak stays visible)."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    fig, (ax, bottom) = plt.subplots(2, 1, figsize=(12, 6.4), sharex=True,
+                                     gridspec_kw={'height_ratios': [3, 2]})
+    times, low, high = timeline.regime.arrays()
+    _envelope(ax, times, low, high, 'tab:purple')
     ax.set_yticks(range(6), ['insufficient', 'no separation', 'periodic impacts', 'quasi-periodic',
                              'chaotic', 'transient'])
-    ax.set_xlabel('simulated time (s)')
     twin = ax.twinx()
-    twin.step(times, [v.ultrasonic_amplitude for v in verdicts], where='post', color='tab:orange')
+    _envelope(twin, *timeline.amplitude.arrays(), 'tab:orange')
     twin.set_ylabel('T_a (N m)', color='tab:orange')
     ax.set_title('regime timeline against ultrasonic amplitude')
+    _envelope(bottom, *timeline.force.arrays(), 'tab:green')
+    per = timeline.force.blocks_per_interval
+    bottom.set(xlabel='simulated time (s)', ylabel='lapping force (N)',
+               title=f'force, min and max per {per} chunk{"s" if per > 1 else ""}')
     fig.tight_layout()
-    paths.append(directory / 'regime_timeline.png')
-    fig.savefig(paths[-1], dpi=100)
-    plt.close(fig)
-    return paths
+    path = directory / 'regime_timeline.png'
+    fig.savefig(path, dpi=100)
+    _discard(fig)
+    return path
+
+
+def _envelope(ax, times, low, high, colour: str) -> None:
+    """Steps through each interval's max and min, the band between them filled."""
+    ax.step(times, high, where='post', color=colour)
+    if np.any(low != high):
+        ax.step(times, low, where='post', color=colour, lw=0.6)
+        ax.fill_between(times, low, high, step='post', color=colour, alpha=0.3, lw=0)
 
 
 REGIME_COLOURS = ['lightgrey', 'tab:blue', 'tab:green', 'tab:olive', 'tab:red', 'khaki']

@@ -82,16 +82,14 @@ def run(args: argparse.Namespace) -> int:
         codes = processes.stop_all()
         monitor.close()
     print('processes stopped: ' + ', '.join(f'{n} ({c})' for n, c in codes.items()), flush=True)
-    segments, verdicts = offline.analyse(str(bag), args.preset, REFRESH_PERIOD)
-    table = offline.rows(segments)
+    report = offline.analyse_bag(str(bag), args.preset, REFRESH_PERIOD, output / 'plots')
     print('\noffline analysis of the bag (lapping-analyse):')
-    offline.print_table(table)
+    offline.print_table(report.table)
     (output / 'analysis.json').write_text(json.dumps(offline.json_safe(
-        {'bag': str(bag), 'segments': table,
+        {'bag': str(bag), 'segments': report.table,
          'live_regimes': [v.regime_name for v in monitor.verdicts]}),
         indent=1))
-    from lapping_sim.cli.plots import plot_analysis
-    plots = plot_analysis(segments, verdicts, output / 'plots')
+    plots = report.plots
     print(f'\nbag: {bag}\nanalysis: {output / "analysis.json"}\nplots: {output / "plots"} '
           f'({len(plots)} PNG)\nwall time {time.monotonic() - started:.1f} s')
     failed = [name for name, code in codes.items() if code != 0]
