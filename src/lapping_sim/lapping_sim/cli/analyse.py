@@ -343,8 +343,8 @@ def analyse_bag(bag: str, preset: str, refresh_period: float, plots: str | Path 
                 | None = None) -> Report:
     """Stream the bag: each segment's row (given to on_row) and figure as it ends, the
     timeline figure at the end."""
-    from lapping_sim.cli import plots as figures
-
+    if plots:   # matplotlib takes seconds to import: only when figures are wanted
+        from lapping_sim.cli.plots import plot_segment, plot_timeline
     analysis = BagAnalysis(preset, refresh_period, bounds if plots else None, on_verdict)
     report = Report(counts=analysis.counts)
     for index, segment in enumerate(analysis.segments(bag, progress)):
@@ -352,9 +352,9 @@ def analyse_bag(bag: str, preset: str, refresh_period: float, plots: str | Path 
         if on_row:
             on_row(report.table[-1])
         if plots:
-            report.plots.append(figures.plot_segment(segment, index, plots))
+            report.plots.append(plot_segment(segment, index, plots))
     if plots and analysis.timeline:
-        report.plots.append(figures.plot_timeline(analysis.timeline, plots))
+        report.plots.append(plot_timeline(analysis.timeline, plots))
     return report
 
 
