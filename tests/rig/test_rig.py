@@ -12,7 +12,7 @@ from mcap_ros2.decoder import DecoderFactory
 import pytest
 
 from lapping_sim.bag.replay import read_messages
-from lapping_sim.cli.analyse import analyse
+from lapping_sim.cli.analyse import analyse_bag
 from ros_run import domain_for, stop_process
 from waiting import wait_until
 
@@ -89,7 +89,8 @@ def test_online_and_offline_verdicts_are_the_same(run):
     _, output = run
     live = {(m.header.stamp.sec, m.header.stamp.nanosec): m
             for _, _, m in read_messages(output / 'bag', {REGIME_TOPIC})}
-    _, offline = analyse(str(output / 'bag'), 'paper-regimes', 0.5)
+    offline = []
+    analyse_bag(str(output / 'bag'), 'paper-regimes', 0.5, on_verdict=offline.append)
     matched = 0
     for verdict in offline:
         stamp = divmod(round(verdict.end_time * 1e9), 10 ** 9)

@@ -10,6 +10,9 @@ import matplotlib
 import numpy as np
 
 matplotlib.use('Agg')
+# Agg draws a line in pieces of at most this many vertices: in one piece, the 200,000 points
+# of a phase portrait took about 800 MB of render buffers (about 80 MB in pieces)
+matplotlib.rcParams['agg.path.chunksize'] = 10_000
 import matplotlib.pyplot as plt  # noqa: E402
 
 # Force histories show this much of the end of a run: a few mesh cycles.
@@ -72,7 +75,7 @@ def plot_segment(s, index: int, directory: str | Path) -> Path:
     ax[1].plot(px, pv, '.', ms=2, color='tab:red')
     _at_least(ax[1], px, pv, span=0.1)
     ax[1].set(xlabel='x at strobe', ylabel="x' at strobe",
-              title=f'Poincare map ({_last_of(px.size, s.sample.strobe_x.written)} strobes)')
+              title=f'Poincare map ({px.size} strobes)')
     window = force[-int(FORCE_WINDOW_SECONDS / s.sample_period):] if force.size else force
     ax[2].plot(1e3 * s.sample_period * np.arange(window.size), window, lw=0.6,
                color='tab:green')
@@ -82,7 +85,7 @@ def plot_segment(s, index: int, directory: str | Path) -> Path:
         freq, psd = welch(force - force.mean(), fs=1 / s.sample_period, nperseg=4096)
         ax[3].semilogy(freq / 1e3, psd + 1e-300, lw=0.7)
     ax[3].set(xlabel='frequency (kHz)', ylabel='PSD (N^2/Hz)',
-              title=f'force spectrum ({_last_of(force.size, s.sample.force.written)} samples)')
+              title=f'force spectrum, last {force.size * s.sample_period:.3g} s')
     for a in ax[:3]:
         a.ticklabel_format(useOffset=False)
     fig.suptitle(f'T_a = {s.amplitude:g} N m, t = {s.start:.2f} to {s.end:.2f} s')
@@ -99,10 +102,6 @@ def _discard(fig) -> None:
     runs, so figures drawn one after another would pile up."""
     plt.close(fig)
     gc.collect()
-
-
-def _last_of(kept: int, seen: int) -> str:
-    return f'{kept}' if kept == seen else f'last {kept} of {seen}'
 
 
 def plot_timeline(timeline, directory: str | Path) -> Path:
