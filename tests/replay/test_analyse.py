@@ -86,3 +86,12 @@ def test_nan_samples_give_insufficient_data_not_a_wrong_verdict(tmp_path):
     (segment,) = json.loads((tmp_path / 'nan.json').read_text())['segments']
     assert segment['regime'] == 'insufficient data'
     assert 'nan' in segment['evidence'].lower() or 'finite' in segment['evidence'].lower()
+
+
+@pytest.mark.parametrize('option, value', [('--plot-samples', '0'), ('--plot-strobes', '1e99'),
+                                           ('--overview-intervals', '-4'),
+                                           ('--progress-interval', 'nan')])
+def test_a_bound_out_of_range_is_refused_by_name(tmp_path, option, value):
+    result = analyse(tmp_path / 'never-read', option, value)
+    assert result.returncode == 2 and 'Traceback' not in result.stderr
+    assert f'argument {option}:' in result.stderr.splitlines()[-1]

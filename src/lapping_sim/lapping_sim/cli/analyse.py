@@ -365,6 +365,13 @@ def positive_count(text: str) -> int:
     return value
 
 
+def wall_seconds(text: str) -> float:
+    value = float(text)
+    if not 0 <= value < math.inf:
+        raise argparse.ArgumentTypeError(f'{value} is not a finite number of seconds >= 0')
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog='lapping-analyse', description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -385,7 +392,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--overview-intervals', type=positive_count, default=OVERVIEW_INTERVALS,
                         metavar='N', help='intervals (min and max each) of the whole bag\'s '
                         f'overview; rounded up to even (default {OVERVIEW_INTERVALS})')
-    parser.add_argument('--progress-interval', type=float, default=PROGRESS_INTERVAL,
+    parser.add_argument('--progress-interval', type=wall_seconds, default=PROGRESS_INTERVAL,
                         metavar='S', help=f'wall seconds between progress lines on stderr, one '
                         f'at most per whole percent of the bag (default {PROGRESS_INTERVAL:g}; '
                         '0: every percent)')
