@@ -33,7 +33,8 @@ def find_executable(package, executable):
 # 201-232 stay free for the benchmarks.
 DOMAIN_RANGES = {'node': (1, 40), 'analyser': (41, 60), 'bag': (61, 100),
                  'controller': (101, 120), 'rig': (121, 140), 'rig_interrupted': (141, 160),
-                 'params': (161, 175), 'soak': (176, 185), 'analyser_faults': (186, 200)}
+                 'params': (161, 175), 'soak': (176, 185), 'analyser_faults': (186, 195),
+                 'live_view': (196, 200)}
 
 
 def domain_for(suite):

@@ -21,6 +21,7 @@ TIER_OF_PATH = {
     'controller/': 'unit', 'controller/test_controller_node.py': 'ros',
     'core/': 'unit', 'core/test_cli.py': 'ros', 'core/test_degenerate.py': 'ros',
     'infra/': 'ros',
+    'live_view/': 'ros',
     'node/': 'ros', 'node/test_chunk_ahead.py': 'unit',
     'params/': 'ros', 'params/test_specs.py': 'unit',
     'replay/': 'ros',

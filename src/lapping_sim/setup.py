@@ -17,6 +17,7 @@ setup(
         (os.path.join('share', package_name, 'config'),
          glob(os.path.join(package_name, 'presets', '*.yaml'))
          + glob(os.path.join(package_name, 'scenarios', '*.yaml'))),
+        (os.path.join('share', package_name, 'foxglove'), glob('foxglove_layouts/*.json')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -35,6 +36,7 @@ setup(
             'scenario_player = lapping_sim.ros.nodes.scenario_player:main',
             'lapping-rig = lapping_sim.cli.rig:main',
             'controller = lapping_sim.ros.nodes.controller:main',
+            'live_view = lapping_sim.ros.nodes.live_view.node:main',
         ],
     },
 )

@@ -16,7 +16,7 @@ os.environ.setdefault('LAPPING_TEST_DOMAIN_ID', str(domain_for('params')))
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..', 'node'))
 from node_harness import DOMAIN_ID, NodeProcess, Ros  # noqa: E402
 
-NODES = ('simulator', 'analyser', 'recorder', 'scenario_player', 'controller')
+NODES = ('simulator', 'analyser', 'recorder', 'scenario_player', 'controller', 'live_view')
 STANDARD = ('use_sim_time', 'start_type_description_service')
 
 
@@ -32,7 +32,8 @@ def nodes(ros, tmp_path_factory):
     logs = tmp_path_factory.mktemp('nodes')
     extra = {'simulator': ('-p', 'lockstep:=true'),   # bounds cost no integration
              'recorder': ('-p', f'output:={logs / "bag"}'),
-             'scenario_player': ('-p', 'exit_when_done:=false')}
+             'scenario_player': ('-p', 'exit_when_done:=false'),
+             'live_view': ('-p', 'port:=0')}
     started = {}
     try:
         for name in NODES:

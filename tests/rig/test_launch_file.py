@@ -28,7 +28,8 @@ def test_launch_file_is_installed_and_names_real_executables():
     tree = launch_tree()
     executables = {kw.value.value for node in ast.walk(tree) if isinstance(node, ast.Call)
                    for kw in node.keywords if kw.arg == 'executable'}
-    assert executables == {'simulator', 'analyser', 'recorder', 'scenario_player', 'controller'}
+    assert executables == {'simulator', 'analyser', 'recorder', 'scenario_player', 'controller',
+                           'live_view'}
     for name in executables:
         find_executable('lapping_sim', name)
     functions = [n.name for n in tree.body if isinstance(n, ast.FunctionDef)]

@@ -1,7 +1,8 @@
 """`ros2 launch lapping_sim rig.launch.py`: the rig on a full ROS 2 install.
 
 Starts simulator, analyser, recorder and scenario player (or, with controller:=true, the
-example controller with the simulator in lockstep) as launch_scripts/rig does, with the
+example controller with the simulator in lockstep; with view:=true also the live view) as
+launch_scripts/rig does, with the
 same start-up mechanism, which lives in the simulator: it integrates only once its data
 topics each have wait_for_subscribers (2: analyser and recorder) subscriptions that have
 acknowledged the first chunk, so the bag begins at sequence 1 and the first verdict
@@ -38,6 +39,8 @@ def generate_launch_description():
                   parameters=[{'schedule': arg('schedule'), 'step_duration': arg('step_duration')}])
     controller = Node(package='lapping_sim', executable='controller', output='screen',
                       condition=IfCondition(arg('controller')))
+    live_view = Node(package='lapping_sim', executable='live_view', output='screen',
+                     condition=IfCondition(arg('view')))
     return LaunchDescription([
         DeclareLaunchArgument('preset', default_value='paper-regimes',
                               description='rig preset: paper-regimes or paper-table'),
@@ -55,6 +58,9 @@ def generate_launch_description():
         DeclareLaunchArgument('controller', default_value='false',
                               description='true: the example controller searches the operating '
                                           'point (simulator in lockstep) instead of the schedule'),
+        DeclareLaunchArgument('view', default_value='false',
+                              description='true: also the live view, the rig in the Foxglove '
+                                          'app at ws://127.0.0.1:8765'),
         Node(package='lapping_sim', executable='recorder', output='screen',
              parameters=[{'output': arg('output')}]),
         Node(package='lapping_sim', executable='analyser', output='screen',
@@ -65,6 +71,7 @@ def generate_launch_description():
                           'wait_for_subscribers': CONSUMERS}]),
         player,
         controller,
+        live_view,
         RegisterEventHandler(OnProcessExit(target_action=player, on_exit=[
             Shutdown(reason='the scenario player is done')])),
         RegisterEventHandler(OnProcessExit(target_action=controller, on_exit=[

@@ -294,6 +294,29 @@ def check_search(values: dict[str, Any], changed: set[str]) -> None:
     search_settings(values)
 
 
+# -- live view -----------------------------------------------------------------------------
+
+LIVE_VIEW = (
+    Spec('host', '127.0.0.1', 'address the Foxglove WebSocket server binds to; the loopback by '
+         'default, so binding beyond this machine (0.0.0.0) is an explicit choice',
+         read_only=True),
+    Spec('port', 8765, 'TCP port of the Foxglove WebSocket server (0: any free port, said in '
+         'the log and on /diagnostics)', '1', 0, 65535, read_only=True),
+    Spec('decimated_rate', 1000.0, 'intervals per simulated second of the decimated channels '
+         '(<topic>/decimated): each interval of the force and deflection samples becomes its '
+         'minimum and maximum, in the order they came, so peaks and impacts stay visible',
+         'Hz', 0.0, 1e7, low_open=True, read_only=True),
+    Spec('queue_depth', 200, 'messages waiting between the subscriptions and the server '
+         'thread; when full the oldest goes, counted (queue_dropped): the executor never '
+         'waits for a client', 'messages', 1, 100000, read_only=True),
+    Spec('client_backlog', 256, 'outgoing messages buffered per WebSocket client (the '
+         "foxglove-sdk's message_backlog_size); when full the client's oldest goes, so a "
+         'slow or stalled client loses only its own messages', 'messages', 1, 100000,
+         read_only=True),
+    Spec('diagnostics_period', 1.0, 'steady-clock period of the /diagnostics report', 's',
+         0.05, 60.0, read_only=True),
+)
+
 # -- the reference's tables ----------------------------------------------------------------
 
 FOOTNOTE = ('\\* also refused where, together with the other parameters, the constraint its '
@@ -304,7 +327,8 @@ PACKAGE_DIR = str(Path(__file__).resolve().parents[1])
 
 def node_specs() -> dict[str, tuple[Spec, ...]]:
     return {'simulator': SIMULATOR + rig_specs(DEFAULT_PRESET), 'analyser': analyser_specs({}),
-            'recorder': RECORDER, 'scenario_player': SCENARIO_PLAYER, 'controller': CONTROLLER}
+            'recorder': RECORDER, 'scenario_player': SCENARIO_PLAYER, 'controller': CONTROLLER,
+            'live_view': LIVE_VIEW}
 
 
 def markdown() -> str:
