@@ -5,8 +5,10 @@
 // node client.js URL OUT_JSON MODE WANT
 //   read:  subscribe to every advertised channel, decode every message, and stop once each
 //          channel has WANT messages (those with fewer by nature, see OPTIONAL, at least one);
-//   stall: subscribe to every channel, then stop reading the socket after the first message
-//          and stay so until SIGTERM.
+//   sequences: as read, keeping only each message's sequence (or its log time);
+//   stall: subscribe to every channel, stop reading the socket after the first message, and
+//          read again once a line on stdin names the last force sequence published; keep
+//          every sequence read, and stop when that one has come or the server disconnects.
 // OUT_JSON gets the advertised channels and, per topic, every decoded message with the
 // server's log time (bigints and non-finite numbers as strings).
 "use strict";
@@ -32,6 +34,8 @@ const bySubscription = new Map(); // subscription id -> channel id
 const received = {};              // topic -> [{log_time, message}]
 const times = [];                 // the server's time messages, ns
 let stalled = false;
+let lastForce = null;   // stall: the last force sequence published, once stdin says it
+const FORCE = "/lapping/force";
 
 function plain(value) {
   if (typeof value === "bigint") return value.toString();
@@ -57,15 +61,21 @@ function finish(code, why) {
   process.exit(code);
 }
 
-function enough() {
+function enough() {   // sequences: only the data channels count
   return [...channels.values()].every(({ channel }) => {
     const n = (received[channel.topic] || []).length;
-    return OPTIONAL.has(channel.topic) || channel.topic === "/clock" ? n >= 1 : n >= want;
+    if (OPTIONAL.has(channel.topic) || channel.topic === "/clock") {
+      return mode === "sequences" || n >= 1;
+    }
+    return n >= want;
   });
 }
 
 client.on("error", (error) => finish(1, `client error: ${error}`));
-client.on("close", () => finish(stalled ? 0 : 1, "connection closed by the server"));
+// The sdk disconnects a client whose control messages (the server's time among them) have
+// filled its queue: for a stalled client that is one way of losing its own messages.
+client.on("close", () => finish(stalled ? 0 : 1, stalled ? "closed by the server while stalled"
+                                                          : "connection closed by the server"));
 client.on("advertise", (list) => {
   for (const channel of list) {
     const definitions = parse(channel.schema, { ros2: true });
@@ -80,15 +90,26 @@ client.on("time", ({ timestamp }) => {
 client.on("message", ({ subscriptionId, timestamp, data }) => {
   const { channel, reader } = channels.get(bySubscription.get(subscriptionId));
   const kept = received[channel.topic];
-  if (kept.length < want) {   // the first `want` of each channel, in the order they came
+  if (mode === "read" && kept.length < want) {   // the first `want` of each, as they came
     kept.push({ log_time: timestamp.toString(), message: plain(reader.readMessage(data)) });
+  } else if (mode !== "read" && (kept.length < want || mode === "stall")) {
+    const message = reader.readMessage(data);
+    kept.push(message.sequence === undefined ? timestamp.toString() : message.sequence.toString());
+    if (mode === "stall" && channel.topic === FORCE && lastForce !== null
+        && message.sequence >= lastForce) {
+      finish(0, "the last force message came");
+    }
   }
   if (mode === "stall" && !stalled) {
     stalled = true;
     ws.pause();   // read nothing more: the server's queue for this client fills
-  } else if (mode === "read" && channels.size > 0 && enough()) {
+  } else if (mode !== "stall" && channels.size > 0 && enough()) {
     finish(0, "enough");
   }
+});
+process.stdin.on("data", (line) => {
+  lastForce = BigInt(String(line).trim());
+  ws.resume();
 });
 process.on("SIGTERM", () => finish(0, "SIGTERM"));
 setTimeout(() => {

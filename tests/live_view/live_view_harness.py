@@ -79,4 +79,4 @@ def start_client(npm, url, out, mode, want, log):
     """client.js under node, with NPM_PACKAGES from npm's node_modules."""
     env = dict(node_env(0), NODE_PATH=str(Path(npm) / 'node_modules'))
     return subprocess.Popen(['node', str(HERE / 'client.js'), url, str(out), mode, str(want)],
-                            env=env, stdout=log, stderr=subprocess.STDOUT)
+                            env=env, stdin=subprocess.PIPE, stdout=log, stderr=subprocess.STDOUT)

@@ -2,11 +2,11 @@
 
 Starts simulator, analyser, recorder and scenario player (or, with controller:=true, the
 example controller with the simulator in lockstep; with view:=true also the live view) as
-launch_scripts/rig does, with the
-same start-up mechanism, which lives in the simulator: it integrates only once its data
-topics each have wait_for_subscribers (2: analyser and recorder) subscriptions that have
-acknowledged the first chunk, so the bag begins at sequence 1 and the first verdict
-covers the first step. The launch ends when the scenario player (or the controller)
+launch_scripts/rig does, with the same start-up mechanism, which lives in the simulator: it
+integrates only once its data topics each have wait_for_subscribers (2: analyser and
+recorder) subscriptions that have acknowledged the first chunk, so the bag begins at
+sequence 1 and the first verdict covers the first step (the live view subscribes to them
+only once the rig has started). The launch ends when the scenario player (or the controller)
 exits; a node exiting with an error ends it too, and the launch then exits non-zero. The
 offline table and plots come from `ros2 run lapping_sim lapping-analyse <output>` after.
 """

@@ -13,6 +13,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 # Force histories show this much of the end of a run: a few mesh cycles.
 FORCE_WINDOW_SECONDS = 0.005
+# Phase portraits are 2-D histograms of this many bins a side at most: enough to resolve the
+# folds of the chaotic attractor, few enough that every bin of a periodic orbit holds samples.
+PHASE_BINS = 250
 
 
 def plot_runs(runs: Sequence, path: str | Path, title: str = '') -> Path:
@@ -22,7 +25,7 @@ def plot_runs(runs: Sequence, path: str | Path, title: str = '') -> Path:
         a = run.arrays
         contact = 'no separation' if run.contact == 'none' else f'{run.contact} impacts'
         label = f'T_a = {run.amplitude:g} N m, {contact}'
-        row[0].plot(a['x'], a['x_dot'], lw=0.15, color='tab:blue')
+        draw_phase_portrait(row[0], a['x'], a['x_dot'])
         for edge in (-1, 1):
             row[0].axvline(edge, color='grey', lw=0.8, ls='--')
         row[0].set(xlabel='x = delta / b', ylabel="x' (d x / d tau)",
@@ -40,6 +43,28 @@ def plot_runs(runs: Sequence, path: str | Path, title: str = '') -> Path:
     if title:
         fig.suptitle(title)
     return _save(fig, path)
+
+
+def draw_phase_portrait(ax, x: np.ndarray, rate: np.ndarray) -> None:
+    """x' against x as a density: each bin coloured by the samples in it on a log scale
+    (dark: many; empty bins left white), so where a chaotic trajectory folds and crosses
+    itself a hundred thousand times its structure shows, instead of a solid patch of lines."""
+    from matplotlib.colors import LogNorm
+
+    x, rate = np.asarray(x, float), np.asarray(rate, float)
+    keep = np.isfinite(x) & np.isfinite(rate)
+    x, rate = x[keep], rate[keep]
+    if x.size < 2 or np.ptp(x) == 0 or np.ptp(rate) == 0:
+        ax.plot(x, rate, '.', ms=2, color='tab:blue')   # a point or a line: nothing to bin
+        return
+    # the path in light grey underneath joins the bins a fast stretch of orbit skips
+    ax.plot(x, rate, lw=0.2, color='0.8', zorder=0, rasterized=True)
+    bins = int(np.clip(np.sqrt(x.size), 50, PHASE_BINS))
+    counts, x_edges, rate_edges = np.histogram2d(x, rate, bins=bins)
+    image = ax.pcolormesh(x_edges, rate_edges, np.ma.masked_equal(counts.T, 0),
+                          norm=LogNorm(vmin=1, vmax=max(counts.max(), 2)), cmap='viridis_r',
+                          shading='flat', rasterized=True)
+    ax.figure.colorbar(image, ax=ax, pad=0.01, label='samples per bin')
 
 
 def _at_least(ax, xs, ys, span: float) -> None:
@@ -67,7 +92,7 @@ def plot_analysis(segments: Sequence, verdicts: Sequence, directory: str | Path)
         regime = s.final.regime_name if s.final else 'no verdict'
         fig, ax = plt.subplots(1, 4, figsize=(17, 3.6))
         if x.size:
-            ax[0].plot(x, rate, lw=0.15)
+            draw_phase_portrait(ax[0], x, rate)
             for edge in (-1, 1):
                 ax[0].axvline(edge, color='grey', lw=0.8, ls='--')
         ax[0].set(xlabel='x = delta / b', ylabel='d delta / dt (m/s)',
