@@ -19,6 +19,10 @@ subscribes to the force and deflection topics like a recorder:
    (minutes of work) leaves responsive: how long a parameter get takes to be answered
    meanwhile, and how long the process takes to exit after SIGTERM.
 
+With --live-view it measures only what the live view (default settings, its server up)
+costs the simulator: the achieved real-time factor at 1x and 20x without and with a
+live_view process beside it, alternated round by round, and their ratio.
+
 Prints the figures, then one JSON line with all of them and the 1-minute load average
 before and after.
 """
@@ -232,6 +236,59 @@ def long_step(domain_id, gets=20):
         log.close()
 
 
+def live_view_cost(probe, env, factors=(1.0, 20.0), rounds=2, window=3.0):
+    """{factor: {'without': [achieved, ...], 'with': [...]}}, alternated round by round."""
+    results = {factor: {'without': [], 'with': []} for factor in factors}
+    for factor in factors:
+        for _ in range(rounds):
+            for beside in ('without', 'with'):
+                view = None
+                if beside == 'with':
+                    view = subprocess.Popen([executable('live_view'), '--ros-args', '-p',
+                                             'port:=0'], env=env, stdout=subprocess.DEVNULL,
+                                            stderr=subprocess.DEVNULL)
+                    probe.wait_for(lambda: probe.node.count_subscribers(topics.FORCE_TOPIC) >= 2,
+                                   60.0)
+                try:
+                    achieved, gaps = achieved_factor(probe, factor, window)
+                finally:
+                    if view is not None:
+                        view.send_signal(signal.SIGINT)
+                        view.wait(30)
+                results[factor][beside].append(achieved)
+                print(f'real-time factor {factor:g} {beside} the live view: achieved '
+                      f'{achieved:.3f} (sequence gaps {gaps})', flush=True)
+    return results
+
+
+def run_live_view_cost(args):
+    load_before = machine_load()
+    env = dict(os.environ, ROS_DOMAIN_ID=str(args.domain_id))
+    proc = subprocess.Popen([executable('simulator'), '--ros-args',
+                             '-r', f'__node:={SIMULATOR[1:]}'], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    probe = Probe(args.domain_id)
+    try:
+        probe.wait_for(lambda: len(probe.forces) > 10, 60.0)
+        probe.wait_for(probe.parameters.services_are_ready, 30.0)
+        results = live_view_cost(probe, env, window=args.window)
+        ratios = {f'{f:g}': round(float(np.mean(r['with']) / np.mean(r['without'])), 4)
+                  for f, r in results.items()}
+        for factor, ratio in ratios.items():
+            print(f'real-time factor {factor}: with the live view / without = {ratio:.3f}')
+        print(json.dumps({'live_view_ratio': ratios,
+                          'achieved': {f'{f:g}': r for f, r in results.items()},
+                          'load_before': load_before, 'load_after': machine_load()}))
+        return 0
+    finally:
+        probe.close()
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+
+
 def sequence_gaps(sequences):
     """Places where a sequence number is not the one before plus 1 (-1: too few to tell)."""
     return int(np.sum(np.diff(sequences) != 1)) if len(sequences) > 1 else -1
@@ -250,7 +307,11 @@ def main(argv=None):
                              '(default 0, the rig default; 10 is impacting)')
     parser.add_argument('--domain-id', type=int, default=201 + os.getpid() % 31,
                         help='private ROS domain of the run (default: 201..231 by pid)')
+    parser.add_argument('--live-view', action='store_true',
+                        help='measure only the live view\'s cost to the simulator at 1x and 20x')
     args = parser.parse_args(argv)
+    if args.live_view:
+        return run_live_view_cost(args)
     load_before = machine_load()
     profile = {}
     for amplitude in (0.0, 10.0):
