@@ -19,9 +19,11 @@ subscribes to the force and deflection topics like a recorder:
    (minutes of work) leaves responsive: how long a parameter get takes to be answered
    meanwhile, and how long the process takes to exit after SIGTERM.
 
-With --live-view it measures only what the live view (default settings, its server up)
-costs the simulator: the achieved real-time factor at 1x and 20x without and with a
-live_view process beside it, alternated round by round, and their ratio.
+With --live-view it measures only what the live view (default settings) costs the
+simulator: the achieved real-time factor at 1x and 20x without a live_view process beside
+it, with one, and with one serving a Foxglove client (tests/live_view/client.js under node,
+decoding every channel; its npm libraries installed by tests/live_view), alternated round
+by round, and the ratios.
 
 Prints the figures, then one JSON line with all of them and the 1-minute load average
 before and after.
@@ -236,28 +238,66 @@ def long_step(domain_id, gets=20):
         log.close()
 
 
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CLIENT_JS = os.path.join(REPO, 'tests', 'live_view', 'client.js')
+
+
+def npm_modules():
+    """node_modules of the Foxglove client libraries tests/live_view installs (None: not
+    installed; run tests/live_view once)."""
+    root = os.environ.get('LAPPING_NPM_DIR') or os.path.expanduser(
+        '~/.cache/lapping_sim/live_view_npm')
+    modules = os.path.join(root, 'node_modules')
+    return modules if os.path.isdir(os.path.join(modules, '@foxglove', 'ws-protocol')) else None
+
+
+def start_live_view(probe, env, client):
+    """A live_view beside the simulator, subscribed; with client, a Foxglove client
+    (tests/live_view/client.js) reading and decoding every channel."""
+    log = tempfile.NamedTemporaryFile('w+', suffix='.log')
+    view = subprocess.Popen([executable('live_view'), '--ros-args', '-p', 'port:=0'], env=env,
+                            stdout=log, stderr=subprocess.STDOUT)
+    probe.wait_for(lambda: probe.node.count_subscribers(topics.FORCE_TOPIC) >= 2, 60.0)
+    reader = None
+    if client:
+        probe.wait_for(lambda: ' on ws://' in open(log.name).read(), 60.0)
+        url = open(log.name).read().split(' on ', 1)[1].split()[0]
+        out = tempfile.NamedTemporaryFile(suffix='.json')
+        reader = subprocess.Popen(['node', CLIENT_JS, url, out.name, 'sequences', '1000000000'],
+                                  env=dict(env, NODE_PATH=client), stdin=subprocess.PIPE,
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        probe.spin_for(1.0)   # connected and subscribed
+    return view, reader, log
+
+
+SIDES = {'without': 'without the live view', 'with': 'with the live view',
+         'with_client': 'with the live view and a client'}
+
+
 def live_view_cost(probe, env, factors=(1.0, 20.0), rounds=2, window=3.0):
-    """{factor: {'without': [achieved, ...], 'with': [...]}}, alternated round by round."""
-    results = {factor: {'without': [], 'with': []} for factor in factors}
+    """{factor: {'without': [achieved, ...], 'with': [...], 'with_client': [...]}},
+    alternated round by round."""
+    client = npm_modules()
+    sides = ('without', 'with') + (('with_client',) if client else ())
+    if not client:
+        print('the Foxglove client libraries are not installed (run tests/live_view once): '
+              'measuring without a client only', flush=True)
+    results = {factor: {side: [] for side in sides} for factor in factors}
     for factor in factors:
         for _ in range(rounds):
-            for beside in ('without', 'with'):
-                view = None
-                if beside == 'with':
-                    view = subprocess.Popen([executable('live_view'), '--ros-args', '-p',
-                                             'port:=0'], env=env, stdout=subprocess.DEVNULL,
-                                            stderr=subprocess.DEVNULL)
-                    probe.wait_for(lambda: probe.node.count_subscribers(topics.FORCE_TOPIC) >= 2,
-                                   60.0)
+            for side in sides:
+                started = (start_live_view(probe, env, client if side == 'with_client' else None)
+                           if side != 'without' else None)
                 try:
                     achieved, gaps = achieved_factor(probe, factor, window)
                 finally:
-                    if view is not None:
-                        view.send_signal(signal.SIGINT)
-                        view.wait(30)
-                results[factor][beside].append(achieved)
-                print(f'real-time factor {factor:g} {beside} the live view: achieved '
-                      f'{achieved:.3f} (sequence gaps {gaps})', flush=True)
+                    for proc in (started or ())[:2]:
+                        if proc is not None:
+                            proc.send_signal(signal.SIGTERM)
+                            proc.wait(30)
+                results[factor][side].append(achieved)
+                print(f'real-time factor {factor:g} {SIDES[side]}: achieved {achieved:.3f} '
+                      f'(sequence gaps {gaps})', flush=True)
     return results
 
 
@@ -272,10 +312,11 @@ def run_live_view_cost(args):
         probe.wait_for(lambda: len(probe.forces) > 10, 60.0)
         probe.wait_for(probe.parameters.services_are_ready, 30.0)
         results = live_view_cost(probe, env, window=args.window)
-        ratios = {f'{f:g}': round(float(np.mean(r['with']) / np.mean(r['without'])), 4)
-                  for f, r in results.items()}
+        ratios = {f'{f:g}': {side: round(float(np.mean(r[side]) / np.mean(r['without'])), 4)
+                             for side in r if side != 'without'} for f, r in results.items()}
         for factor, ratio in ratios.items():
-            print(f'real-time factor {factor}: with the live view / without = {ratio:.3f}')
+            print(f'real-time factor {factor}, achieved against without the live view: '
+                  + ', '.join(f'{SIDES[side]} {v:.3f}' for side, v in ratio.items()))
         print(json.dumps({'live_view_ratio': ratios,
                           'achieved': {f'{f:g}': r for f, r in results.items()},
                           'load_before': load_before, 'load_after': machine_load()}))
