@@ -199,13 +199,20 @@ def test_clock_command_regime_and_diagnostics_decode_to_what_was_published(run):
                                                   'confidence', 'peak_force', 'rms_force'))
     in_bag = {(m.header.stamp.sec, m.header.stamp.nanosec, tuple(s.name for s in m.status))
               for m in recorded['/diagnostics']}
-    diagnostics = received['/diagnostics']
-    assert diagnostics
-    for r in diagnostics:
+    # each node's reports up to the last one the bag holds of it (the recorder, stopped
+    # first, misses what comes after); stamps are each node's own clock
+    last_in_bag = {}
+    for sec, nanosec, names in in_bag:
+        last_in_bag[names] = max(last_in_bag.get(names, (0, 0)), (sec, nanosec))
+    checked = 0
+    for r in received['/diagnostics']:
         m = r['message']
         key = (int(m['header']['stamp']['sec']), int(m['header']['stamp']['nanosec']),
                tuple(s['name'] for s in m['status']))
-        assert key in in_bag, key
+        if key[:2] <= last_in_bag.get(key[2], (0, 0)):
+            assert key in in_bag, key
+            checked += 1
+    assert checked >= 2, (checked, sorted(last_in_bag))
 
 
 def message_fields(schema):
