@@ -5,7 +5,8 @@
   received, verdicts are skipped and counted, nothing is lost without a count.
 - The simulator killed with SIGKILL under a running analyser and recorder: WARN on
   /diagnostics once silent for the configured time, a stale verdict replaces the latched one,
-  and a restarted simulator is a restart, not a gap, after which all is OK again.
+  and a restarted simulator that waits for both is a restart, not a gap, after which all is
+  OK again (one that does not wait may publish before they hear it: that would be missed).
 """
 
 import signal
@@ -151,7 +152,9 @@ def test_a_killed_simulator_is_noticed_and_a_restarted_one_recovers(rig):
     assert 'stale' in latched.evidence
     assert 'stale' in rig.status[f'recorder: {force}'][1]
 
-    rig.start(*sim)          # a new simulator: sequence and simulated time from the start
+    # a new simulator: sequence and simulated time from the start, its first chunk held
+    # until analyser and recorder have it
+    rig.start(*sim, 'wait_for_subscribers:=2')
     assert rig.spin_until(healthy, timeout=90), rig.report()
     assert rig.verdicts[-1].header.stamp.sec < 60        # the new rig's time, not the old one's
     # healthy may come from a status sent before the restart was counted: wait for the next

@@ -125,19 +125,27 @@ def test_the_pairer_is_bounded_and_a_restarted_publisher_is_a_restart():
     assert pairer.restarts == 1 and set(pairer._force) == {1} and pairer.unpaired == 10
 
 
+def message_info(sequence, gid):
+    """What rclpy's MessageInfo holds of a message's publisher and its number."""
+    return {'publication_sequence_number': sequence, 'publisher_gid': {'data': list(gid)}}
+
+
 def test_silence_is_noticed_and_recovers():
     watch = InputWatch(['/lapping/force'], stale_timeout=2.0, now=100.0)
     assert watch.stale(101.0) == {}
     assert watch.rows('analyser', 101.0, {})[0][2] == 'waiting for data'
     assert set(watch.stale(102.5)) == {'/lapping/force'}      # nothing since start
-    watch.update('/lapping/force', 1, 103.0, source=b'a')
-    watch.update('/lapping/force', 2, 103.1, source=b'a')
+    watch.update('/lapping/force', message_info(1, b'a'), 103.0)
+    watch.update('/lapping/force', message_info(2, b'a'), 103.1)
     assert watch.stale(104.0) == {}
     name, level, text, values = watch.rows('analyser', 106.0, {'/lapping/force': 3})[0]
     assert name == 'analyser: /lapping/force' and level == 1 and text.startswith('stale')
-    watch.update('/lapping/force', 1, 107.0, source=b'b')     # a restarted publisher
+    watch.update('/lapping/force', message_info(1, b'b'), 107.0)   # a restarted publisher
     name, level, text, values = watch.rows('analyser', 107.1, {})[0]
     assert level == 0 and values['restarts'] == 1 and values['dropped'] == 0
+    watch.update('/lapping/force', message_info(5, b'c'), 108.0)   # one whose 1..4 never came
+    name, level, text, values = watch.rows('analyser', 108.1, {})[0]
+    assert level == 1 and values['restarts'] == 2 and values['dropped'] == 4
     verdict = stale_verdict({'/lapping/force': 2.5}, 2.0)
     assert verdict.regime_name == 'insufficient data' and 'stale' in verdict.evidence
     assert math.isnan(verdict.end_time)

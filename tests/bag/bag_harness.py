@@ -20,7 +20,7 @@ import subprocess
 import sys
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from mcap.exceptions import EndOfFile, McapError
 from mcap.reader import NonSeekingReader, make_reader
 from mcap_ros2.decoder import DecoderFactory
@@ -156,17 +156,20 @@ def published_counts(publisher):
 
 
 class RecorderReports(Probe):
-    """A probe node on DOMAIN_ID that keeps the recorder's latest /diagnostics row per topic."""
+    """A probe node on DOMAIN_ID that keeps the recorder's latest /diagnostics row per topic,
+    and every ERROR status reported (name, message)."""
 
     def __init__(self):
         super().__init__('bag_test_reports', DOMAIN_ID)
-        self.rows = {}
+        self.rows, self.errors = {}, []
         self.node.create_subscription(DiagnosticArray, DIAGNOSTICS_TOPIC, self.on_report,
                                       DIAGNOSTICS_QOS)
 
     def on_report(self, message):
         for status in message.status:
             self.rows[status.name] = {kv.key: kv.value for kv in status.values}
+            if status.level == DiagnosticStatus.ERROR:
+                self.errors.append((status.name, status.message))
 
     def received(self, topic):
         return int(self.rows.get(f'recorder: {topic}', {}).get('received', 0))

@@ -4,8 +4,12 @@ consecutive sequence numbers at a chosen rate, with the simulator's QoS.
     python publisher.py --rate 100 --count 300 [--forever] [--topics force,deflection,...]
 
 It waits until every data publisher has a subscriber (the recorder discovered it), then
-publishes; with --count it prints 'publisher: all published', waits for the reliable
-publishers' acknowledgements (for at most 10 s) and prints one JSON line
+publishes; with --gate, as the simulator's start gate, every publisher waits for a
+subscriber and sends its first message alone, held until it is acknowledged, so the
+subscriber has matched it before the rest comes (a burst could otherwise overwrite what it
+had not yet matched to receive). --rate 0 publishes as fast as it can. With --count it
+prints 'publisher: all published', waits for the reliable publishers' acknowledgements (for
+at most 10 s) and prints one JSON line
 {"published": {topic: count}, "acknowledged": whether all were} before exiting.
 header.stamp is the wall-clock time of publication. RegimeClassification is published
 once, before the wait, on a transient_local publisher (as the analyser latches it).
@@ -81,6 +85,8 @@ def main():
     parser.add_argument('--wait-timeout', type=float, default=60.0)
     parser.add_argument('--go-file', help='once subscribed, print "publisher: ready" and '
                         'publish only when this file exists')
+    parser.add_argument('--gate', action='store_true', help='wait for a subscriber of every '
+                        'publisher and its acknowledgement of the first message')
     args = parser.parse_args()
 
     rclpy.init()
@@ -92,7 +98,8 @@ def main():
     # Matched on this side only: a message that reaches the subscriber before it has matched
     # this publisher is resent at the next heartbeat (reliable QoS), so it comes late, in order.
     deadline = time.monotonic() + args.wait_timeout
-    while any(TOPICS[k][3] and p.get_subscription_count() == 0 for k, p in pubs.items()):
+    while any((TOPICS[k][3] or args.gate) and p.get_subscription_count() == 0
+              for k, p in pubs.items()):
         if time.monotonic() > deadline:
             print('publisher: no subscriber appeared', file=sys.stderr)
             return 2
@@ -104,7 +111,7 @@ def main():
     print('publisher: publishing', flush=True)
 
     counts = {TOPICS[k][0]: (1 if k == 'regime' else 0) for k in kinds}
-    period, start, n = 1.0 / args.rate, time.monotonic(), 0
+    period, start, n = 1.0 / args.rate if args.rate > 0 else 0.0, time.monotonic(), 0
     try:
         while args.forever or n < args.count:
             n += 1
@@ -113,6 +120,11 @@ def main():
                 if k != 'regime':
                     pub.publish(make_message(k, n, now, args.samples, args.frame_id))
                     counts[TOPICS[k][0]] += 1
+            if n == 1 and args.gate and not all(
+                    pub.wait_for_all_acked(rclpy.duration.Duration(seconds=args.wait_timeout))
+                    for pub in pubs.values()):
+                print('publisher: the first message was not acknowledged', file=sys.stderr)
+                return 2
             delay = start + n * period - time.monotonic()
             if delay > 0:
                 time.sleep(delay)

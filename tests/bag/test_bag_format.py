@@ -189,7 +189,8 @@ def test_request_policies_like_rosbag2():
 
 def test_topic_counter_gaps_and_restarts():
     c = TopicCounter()
-    for s in (3, 4, 5, 8, 9, 9, 1, 2, None):
+    for s in (3, 4, 5, 8, 9, 9, 1, 2, None):   # one publisher; None: no number given
         c.update(s)
-    assert (c.received, c.missed, c.restarts, c.first, c.last) == (9, 2, 2, 3, 2)
-    assert 'missed 2' in c.summary()
+    assert (c.received, c.missed, c.restarts, c.unnumbered) == (9, 2, 2, 1)
+    assert (c.first, c.last) == (1, 2)          # the numbering in force, since the last restart
+    assert 'missed 2' in c.summary() and '1 without a publication number' in c.summary()

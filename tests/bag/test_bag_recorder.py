@@ -65,7 +65,7 @@ def record(tmp_path, reports, publisher_args, *params, stop=signal.SIGINT, name=
     delivery is promised; returns (bag dir, recorder, published)."""
     bag_dir = str(tmp_path / name)
     recorder = start_recorder(tmp_path, bag_dir, *params)
-    publisher = start_publisher(tmp_path, *publisher_args)
+    publisher = start_publisher(tmp_path, *publisher_args, '--gate')
     try:
         assert publisher.wait(120) == 0, publisher.stderr()
         published = published_counts(publisher)
@@ -84,8 +84,9 @@ def test_live_recording_loses_nothing_and_opens_in_both_readers(tmp_path, report
                                                               '--topics', ALL])
     assert 'Traceback' not in recorder.stderr()
     out = recorder.stdout()
-    for topic in DATA_TOPICS:
-        assert f'recorder: {topic}: received 300, missed 0 (sequence 1..300)' in out, out
+    for topic in DATA_TOPICS:   # a stale prefix may come first: the stop comes when it does
+        assert re.search(rf'^recorder: {topic}: (stale: .*; )?received 300, missed 0 '
+                         r'\(sequence 1\.\.300\)$', out, re.MULTILINE), out
 
     by_topic, connections = read_rosbags(bag_dir)
     for topic in DATA_TOPICS:
@@ -237,13 +238,13 @@ def test_unwritable_or_existing_output_is_a_clear_error(tmp_path):
 def test_recorder_help():
     out = subprocess.run([find_executable('lapping_sim', 'recorder'), '--help'],
                          capture_output=True, text=True, timeout=60)
-    assert out.returncode == 0 and 'usage: recorder' in out.stdout
+    assert out.returncode == 0 and 'usage: ros2 run lapping_sim recorder' in out.stdout
     for name in ('topics', 'output', 'max_bag_size', 'max_bag_duration', 'compression',
                  'flush_period'):
         assert name in out.stdout
 
 
-def test_full_disk_stops_with_a_clear_error_and_keeps_the_data(tmp_path):
+def test_full_disk_stops_with_a_clear_error_and_keeps_the_data(tmp_path, reports):
     import resource
 
     def limit():
@@ -257,12 +258,18 @@ def test_full_disk_stops_with_a_clear_error_and_keeps_the_data(tmp_path):
     try:
         wait_until(lambda: not recorder.alive(), 'the recorder stopping at the full disk', 120)
         rc = recorder.wait(5)
+        # its last report, acknowledged before it exited, is here or on its way
+        assert reports.spin_until(lambda: any(
+            name == 'recorder: bag' for name, _ in reports.errors), 30), reports.rows
     finally:
         publisher.stop()
         recorder.close()
     err = recorder.stderr()
     assert rc == 1 and 'Traceback' not in err
     assert 'File too large' in err and 'lapping-bag recover' in err
+    # every row turns ERROR; the bag's says why
+    assert any(name == 'recorder: bag' and 'File too large' in message
+               for name, message in reports.errors), reports.errors
     out = subprocess.run([find_executable('lapping_sim', 'lapping-bag'), 'recover', bag_dir],
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
@@ -280,7 +287,7 @@ def test_the_rig_type_is_recorded_whoever_publishes_first(tmp_path, reports):
         assert impostor.wait_for_output('publisher: publishing', 60, stream='stdout')
         recorder = start_recorder(tmp_path, bag_dir)
         assert recorder.wait_for_output('ignoring 1 publisher(s) of std_msgs/msg/String', 60)
-        commands = start_publisher(tmp_path, '--rate', '100', '--count', '200',
+        commands = start_publisher(tmp_path, '--rate', '100', '--count', '200', '--gate',
                                    '--topics', 'force,amplitude', name='commands')
         assert commands.wait(120) == 0, commands.stderr()
         published = published_counts(commands)
@@ -292,8 +299,8 @@ def test_the_rig_type_is_recorded_whoever_publishes_first(tmp_path, reports):
             recorder.close()
     err = recorder.stderr()
     assert err.count('ignoring') == 1, err                      # warned once
-    assert ('/lapping/ultrasonic_amplitude: received 200; ignoring 1 publisher(s) of '
-            'std_msgs/msg/String') in recorder.stdout()
+    assert ('/lapping/ultrasonic_amplitude: received 200, missed 0 (sequence 1..200); ignoring '
+            '1 publisher(s) of std_msgs/msg/String') in recorder.stdout()
     assert published['/lapping/ultrasonic_amplitude'] == 200
     by_topic, connections = read_rosbags(bag_dir)
     assert connections['/lapping/ultrasonic_amplitude'].msgtype == 'std_msgs/msg/Float64'

@@ -1,5 +1,7 @@
 """The analyser's inputs, without rclpy: per topic received, dropped, restarts and silence,
-their /diagnostics rows, and the verdict that replaces the latched one when they go silent."""
+their /diagnostics rows, and the verdict that replaces the latched one when they go silent.
+Drops are counted per publisher from the middleware's publication numbers (bag.stats), so a
+restarted simulator's chunks that never arrived are dropped too."""
 
 from __future__ import annotations
 
@@ -7,18 +9,20 @@ from typing import Any
 
 from lapping_sim.analysis.classify import Verdict
 from lapping_sim.analysis.stream import empty_verdict
-from lapping_sim.bag.stats import OK, WARN, TopicCounter
+from lapping_sim.bag.stats import OK, WARN, TopicCounter, publication_sequence, publisher_key
 
 
 class InputWatch:
-    """Per input topic: received, dropped (sequence gaps), restarts and silence."""
+    """Per input topic: received, dropped (gaps in the publication numbers, per publisher),
+    restarts and silence. The first publisher heard on a topic predates the analyser."""
 
     def __init__(self, topics: list[str], stale_timeout: float, now: float) -> None:
         self.counters = {t: TopicCounter(since=now) for t in topics}
         self.stale_timeout = stale_timeout
 
-    def update(self, topic: str, sequence: int, now: float, source: Any = None) -> None:
-        self.counters[topic].update(int(sequence), now, source)
+    def update(self, topic: str, info: Any, now: float) -> None:
+        """One message of topic, with its rclpy MessageInfo."""
+        self.counters[topic].update(publication_sequence(info), now, publisher_key(info))
 
     def stale(self, now: float) -> dict[str, float]:
         """{topic: s silent} of the topics silent for longer than stale_timeout."""

@@ -26,7 +26,6 @@ from std_msgs.msg import Header
 from lapping_sim.analysis.published import verdict_values
 from lapping_sim.analysis.rig_stream import RigStream
 from lapping_sim.analysis.stream import Analyser
-from lapping_sim.bag.stats import publisher_key
 from lapping_sim.ros import topics
 from lapping_sim.ros.diagnostics import diagnostic_array
 from lapping_sim.ros.messages import to_time
@@ -78,7 +77,7 @@ class AnalyserNode(Node):
         return self.steady.now().nanoseconds * 1e-9
 
     def on_message(self, handler, topic, message, info):
-        self.inputs.update(topic, message.sequence, self.now(), publisher_key(info))
+        self.inputs.update(topic, info, self.now())
         snapshot = handler(message)
         if snapshot is not None:
             self.worker.submit(snapshot)

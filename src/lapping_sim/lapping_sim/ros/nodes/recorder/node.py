@@ -2,7 +2,9 @@
 
 Topics are subscribed once published (on the rig's own topics: publishers of the rig's type
 only), with their QoS, and written as received. Gaps, restarts, silence and ignored
-publishers go to /diagnostics (1 Hz) and stdout at exit. SIGINT or SIGTERM finish the bag
+publishers go to /diagnostics (1 Hz, and once more at exit: a write failure's ERROR is
+published before the recorder exits) and stdout. Gaps are counted per publisher from the
+middleware's publication numbers (bag.stats), on every topic. SIGINT or SIGTERM finish the bag
 once what was published before them and is still queued is written (at most 2 s; a
 message the transport dropped, which its writer resends at its next heartbeat, 3 s in Fast
 DDS, is not waited for); `lapping-bag recover` repairs the bag of a killed recorder.
@@ -15,6 +17,7 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
@@ -35,6 +38,7 @@ DEPTH = 1000            # subscription history: a burst the callbacks fall behin
 DISCOVERY_PERIOD = 0.5  # s between looks at the publishers of every topic
 DRAIN_SECONDS = 2.0     # s at most spent, after SIGINT or SIGTERM, taking what is queued
 DRAIN_QUIET = 0.2       # s without a new message that ends the drain
+LAST_REPORT_WAIT = 1.0  # s at most spent at exit waiting for the last report's acknowledgement
 
 
 class Recorder(Node):
@@ -58,9 +62,11 @@ class Recorder(Node):
         self.create_timer(DISCOVERY_PERIOD, self.discover, clock=self.steady)
         self.create_timer(float(p['flush_period']), lambda: (self.bag.flush(), trim_native_heap()),
                           clock=self.steady)
-        self.create_timer(1.0, lambda: self.diagnostics.publish(diagnostic_array(
-            self.rows(), self.get_clock().now().to_msg())), clock=self.steady)
+        self.create_timer(1.0, self.report, clock=self.steady)
         self.discover()
+
+    def report(self):
+        self.diagnostics.publish(diagnostic_array(self.rows(), self.get_clock().now().to_msg()))
 
     def now(self):
         return self.steady.now().nanoseconds * 1e-9
@@ -87,7 +93,9 @@ class Recorder(Node):
         reliability, durability = request_policies(profiles)
         qos = QoSProfile(depth=DEPTH, reliability=ReliabilityPolicy[reliability.upper()],
                          durability=DurabilityPolicy[durability.upper()])
-        self.reception.add_topic(topic, type_name, self.bag.topics[topic].schema_text, self.now())
+        # the publishers found now may have published before: what they did is not missed
+        self.reception.add_topic(topic, type_name, self.now(),
+                                 [publisher_key(info.endpoint_gid) for info in infos])
         self.create_subscription(msg_class, topic, functools.partial(self.on_message, topic), qos,
                                  raw=True)
         self.get_logger().info(f'recording {topic} ({type_name}, {reliability}, {durability})')
@@ -101,7 +109,7 @@ class Recorder(Node):
             self.left_out += 1   # published after the stop signal: not this bag's
             return
         self.bag.add(topic, data, now, sent, info.get('publication_sequence_number') or 0)
-        self.reception.update(topic, data, self.now(), publisher_key(info))
+        self.reception.update(topic, info, self.now())
         self.taken += 1
 
     def drain(self, executor):
@@ -120,11 +128,14 @@ class Recorder(Node):
         return self.reception.rows(self.pending, self.bag, self.now())
 
     def close(self):
-        """Finish the bag and print what was received and missed per topic."""
+        """Finish the bag, print what was received and missed per topic and publish it, with
+        the bag's ERROR if writing failed, acknowledged before the node goes."""
         try:
             self.bag.finish()
         finally:
             print('\n'.join(f'{name}: {text}' for name, _, text, _ in self.rows()), flush=True)
+            self.report()
+            self.diagnostics.wait_for_all_acked(Duration(seconds=LAST_REPORT_WAIT))
             if self.left_out:
                 print(f'{self.get_name()}: {self.left_out} messages published after the stop '
                       'signal left out', flush=True)
