@@ -120,6 +120,9 @@ def test_every_parameter_is_described_and_enforced_as_described(nodes, ros, name
     ('simulator', ['-p', 'real_time_factor:=fast'], ["'real_time_factor'", 'must be a number']),
     ('simulator', ['-p', 'backlash:=1e-300'], ["'backlash'", 'not well scaled']),
     ('simulator', ['-p', 'mesh_stiffness:=0.0'], ["'mesh_stiffness'", 'must be > 0']),
+    # the inertia that makes the step grid too fine is named, with the numbers
+    ('simulator', ['-p', 'j1:=1e-30'], ["'j1' = 1e-30", 'steps per simulated second',
+                                        'j1 = 1e-30 and j2 = ', 'f_n = ']),
     ('analyser', ['-p', 'window_strobs:=100'],
      ["'window_strobs'", "did you mean 'window_strobes'"]),
     ('analyser', ['-p', 'zero_one_regular_below:=0.9'], ["'zero_one_regular_below'"]),
@@ -136,6 +139,35 @@ def test_a_bad_start_up_parameter_stops_the_node_naming_it(tmp_path, executable,
     for word in words:
         assert word in output, output
     assert 'Traceback' not in output
+
+
+PARAMS_FILES = {   # a bad params file, and words of the one line that refuses it
+    'missing': (lambda tmp: tmp / 'absent.yaml', ['absent.yaml', 'No such file']),
+    'directory': (lambda tmp: tmp, ['Is a directory']),
+    'malformed': (lambda tmp: write(tmp / 'bad.yaml', 'a: [\n'), ['bad.yaml', 'params file']),
+    'not a mapping': (lambda tmp: write(tmp / 'list.yaml', '- 1\n- 2\n'), ['list.yaml']),
+}
+
+
+def write(path, text):
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize('executable, kind', [
+    *((name, kind) for name in NODES for kind in ('missing', 'malformed')),
+    ('scenario_player', 'directory'), ('recorder', 'not a mapping')])
+def test_a_bad_params_file_is_one_line_and_exit_2(tmp_path, executable, kind):
+    make, words = PARAMS_FILES[kind]
+    result = subprocess.run([find_executable('lapping_sim', executable), '--ros-args',
+                             '--params-file', str(make(tmp_path))], capture_output=True,
+                            text=True, timeout=120,
+                            env=dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN_ID)), cwd=tmp_path)
+    lines = (result.stdout + result.stderr).strip().splitlines()
+    assert result.returncode == 2 and len(lines) == 1, lines
+    assert lines[0].startswith(f'{executable}: '), lines
+    for word in words:
+        assert word in lines[0], lines
 
 
 def test_a_typo_in_a_params_file_is_refused_like_one_on_the_command_line(tmp_path):
