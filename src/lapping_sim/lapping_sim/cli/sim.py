@@ -72,6 +72,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from lapping_sim.cli.plots import plot_sweep
     from lapping_sim.studies.map import run_study
     from lapping_sim.studies.sweep import parse_range, sweep_points, sweep_study
+    _check_scheduler(args)
     try:
         amplitudes = parse_range(args.amplitude)
     except ValueError as error:
@@ -109,6 +110,7 @@ def cmd_map(args: argparse.Namespace) -> int:
         run_study,
         write_operating_line,
     )
+    _check_scheduler(args)
     params = rig_from(args).params
     study = Study(params, parse_axis(args.x, '--x'), parse_axis(args.y, '--y'),
                   DIRECTIONS[args.direction], args.settle, args.window)
@@ -126,6 +128,13 @@ def cmd_map(args: argparse.Namespace) -> int:
           f'{outcome.reused} reused)')
     print(f'plot: {figure}')
     return 0
+
+
+def _check_scheduler(args: argparse.Namespace) -> None:
+    """A malformed --scheduler is refused before anything is made or computed."""
+    if args.scheduler is not None:
+        from lapping_sim.studies.engine import check_scheduler_address
+        check_scheduler_address(args.scheduler)
 
 
 def _worker_count(text: str) -> int:

@@ -16,6 +16,11 @@ import numpy as np
 from lapping_sim.core.errors import ParameterError
 from lapping_sim.core.params import ParameterInfo, RigParameters, parameter_info
 
+# Values of one axis, and points of a grid: a map at the bound already takes days, and
+# every point is checked as a rig before any work, so a larger one is refused at once.
+MAX_AXIS_VALUES = 10_000
+MAX_GRID_POINTS = 100_000
+
 
 @dataclass(frozen=True)
 class Axis:
@@ -54,7 +59,9 @@ def parse_axis(text: str, option: str = '--x') -> Axis:
     """'NAME=START:STOP:COUNT' (COUNT values from START to STOP inclusive) into an Axis.
 
     Refuses, naming the parameter and its allowed range: an unknown or non-numeric
-    name, a malformed or empty range, values outside the parameter's limits.
+    name, a malformed, empty, descending or too long range (MAX_AXIS_VALUES), values outside
+    the parameter's limits. An axis runs upward; which way a row continues along it is
+    the study's direction, so a descending axis would label its rows the wrong way round.
     """
     name, sep, spec = text.partition('=')
     name = name.strip()
@@ -77,8 +84,14 @@ def parse_axis(text: str, option: str = '--x') -> Axis:
                              f'{name}={info.default}:{info.default}:1') from None
     if count < 1:
         raise ParameterError(name, spec, f'{option}: empty axis (COUNT = {count}, need >= 1)')
+    if count > MAX_AXIS_VALUES:
+        raise ParameterError(name, spec, f'{option}: COUNT = {count} values, at most '
+                             f'{MAX_AXIS_VALUES}')
     if not (math.isfinite(start) and math.isfinite(stop)):
         raise ParameterError(name, spec, f'{option}: START and STOP must be finite')
+    if start > stop:
+        raise ParameterError(name, spec, f'{option}: START {start:g} > STOP {stop:g}: an axis '
+                             'runs upward (for rows that continue downward: --direction down)')
     if count == 1 and start != stop:
         raise ParameterError(name, spec, f'{option}: COUNT 1 needs START = STOP')
     raw = np.linspace(start, stop, count)
@@ -101,6 +114,10 @@ def check_grid(base: RigParameters, x: Axis, y: Axis | None) -> None:
     """Every point of the grid must be a valid rig (ranges, commensurate frequencies)."""
     if y is not None and y.name == x.name:
         raise ParameterError(y.name, y.name, 'the x and y axes must be different parameters')
+    points = len(x.values) * (len(y.values) if y else 1)
+    if points > MAX_GRID_POINTS:
+        raise ParameterError(x.name if y is None else y.name, points,
+                             f'a grid of {points} points, at most {MAX_GRID_POINTS}')
     for y_value in (y.values if y else (None,)):
         for x_value in x.values:
             changes = {x.name: x_value}

@@ -28,6 +28,7 @@ from lapping_sim.studies.errors import StudyError
 Log = Callable[[str], None]
 ProgressHook = Callable[[str, int], None]   # (task name, points of it done so far)
 PROGRESS_TOPIC = 'lapping-sim-progress'
+SCHEDULER_PROTOCOLS = ('tcp', 'tls', 'ws', 'wss')   # Dask's network transports
 _in_process_hook: ProgressHook | None = None
 
 
@@ -118,6 +119,21 @@ def local_cluster(workers: int) -> Any:
                         worker_dashboard_address='127.0.0.1:0', silence_logs=logging.ERROR)
 
 
+def check_scheduler_address(address: str) -> None:
+    """StudyError unless address is PROTOCOL://HOST:PORT (or HOST:PORT, tcp), as `dask
+    scheduler` prints it: said before any work instead of by Dask's traceback."""
+    protocol, sep, rest = address.partition('://')
+    if not sep:
+        protocol, rest = 'tcp', address
+    host, colon, port = rest.rpartition(':')
+    if (protocol in SCHEDULER_PROTOCOLS and colon and host and port.isdigit()
+            and 0 < int(port) < 65536):
+        return
+    raise StudyError(f'--scheduler {address!r}: expected PROTOCOL://HOST:PORT with PROTOCOL '
+                     f'one of {", ".join(SCHEDULER_PROTOCOLS)} and PORT 1..65535, e.g. '
+                     'tcp://127.0.0.1:8786')
+
+
 def run_tasks(function: Callable[[Any], Any], tasks: Sequence[Any],
               on_result: Callable[[Any, Any], None], scheduler: str | None = None,
               workers: int | None = None, log: Log = lambda _: None,
@@ -140,6 +156,7 @@ def run_tasks(function: Callable[[Any], Any], tasks: Sequence[Any],
     from distributed import Client, as_completed
 
     if scheduler is not None:
+        check_scheduler_address(scheduler)
         try:
             client = Client(scheduler, timeout='10s')
         except (OSError, TimeoutError) as error:

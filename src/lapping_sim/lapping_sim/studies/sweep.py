@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from lapping_sim.core.params import RigParameters, parameter_info
-from lapping_sim.studies.axes import Axis
+from lapping_sim.studies.axes import MAX_AXIS_VALUES, Axis
 from lapping_sim.studies.map import Study, numeric, strobes_of
 
 AMPLITUDE = 'ultrasonic_amplitude'
@@ -37,13 +37,18 @@ class SweepPoint:
 
 
 def parse_range(text: str) -> np.ndarray:
-    """'start:stop:step' (inclusive of stop) in N m."""
+    """'start:stop:step' (inclusive of stop) in N m, upward, at most MAX_AXIS_VALUES values
+    (the sweep goes up and down that ladder itself)."""
     try:
         start, stop, step = (float(v) for v in text.split(':'))
     except ValueError:
         raise ValueError(f'amplitude range {text!r}: expected start:stop:step') from None
     if not (step > 0 and stop >= start >= 0 and math.isfinite(stop)):
         raise ValueError(f'amplitude range {text!r}: need 0 <= start <= stop and step > 0')
+    count = math.floor((stop - start) / step + 0.5) + 1
+    if count > MAX_AXIS_VALUES:
+        raise ValueError(f'amplitude range {text!r}: {count} amplitudes, at most '
+                         f'{MAX_AXIS_VALUES}')
     return np.round(np.arange(start, stop + step / 2, step), 12)
 
 
