@@ -95,3 +95,29 @@ def test_a_reader_that_stops_reading_ends_a_command_quietly():
     stderr = proc.stderr.read().decode()
     assert proc.wait(60) == 141, stderr
     assert stderr == ''
+
+
+@pytest.mark.parametrize('args, words', [
+    (['map', '--x', 'ultrasonic_amplitude=0:20:1000000000'], ['COUNT = 1000000000 values']),
+    (['map', '--x', 'ultrasonic_amplitude=20:0:5'], ['START 20 > STOP 0', 'runs upward']),
+    (['map', '--scheduler', 'not-an-address'], ["--scheduler 'not-an-address'"]),
+    (['sweep', '--scheduler', 'tcp://host'], ["--scheduler 'tcp://host'"]),
+    (['sweep', '--amplitude', '0:20:1e-12'], ['amplitudes, at most']),
+    # the parameter that makes the step grid too fine, with the numbers it comes from
+    (['simulate', '--amplitude', '1', '--duration', '0.001', '--set', 'j1=1e-30'],
+     ["parameter 'j1' = 1e-30", 'steps per simulated second (at most 1e+10)',
+      'f_n = ', 'j1 = 1e-30 and j2 = ']),
+    (['simulate', '--amplitude', '1', '--duration', '0.001', '--set', 'mesh_stiffness=1e12',
+      '--set', 'integrator=rk4', '--set', 'steps_per_period=100000'],
+     ["parameter 'steps_per_period' = 100000"]),
+])
+def test_impossible_studies_and_rigs_are_one_line_and_exit_2(tmp_path, args, words):
+    result = subprocess.run([find_executable('lapping_sim', 'lapping-sim'), *args, *(
+        ['--out', str(tmp_path / 'out')] if args[0] in ('map', 'sweep') else [])],
+        text=True, capture_output=True, timeout=300)
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2 and len(lines) == 1, result.stderr
+    assert lines[0].startswith('lapping-sim: error: ') and '{' not in lines[0], lines
+    for word in words:
+        assert word in lines[0], lines
+    assert not (tmp_path / 'out').exists()

@@ -13,6 +13,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from fractions import Fraction
 import math
+from types import SimpleNamespace
 from typing import Any
 
 from lapping_sim.core.errors import ParameterError
@@ -252,6 +253,40 @@ def derive(p: RigParameters) -> Derived:
     ))
 
 
+# What the step rate depends on, each named when a rig's grid is too fine.
+RATE_PARAMETERS = ('mesh_stiffness', 'j1', 'j2', 'r1', 'r2', 'ultrasonic_frequency',
+                   'mesh_frequency', 'steps_per_period')
+
+
+def step_rate(p: Any) -> float:
+    """Steps per simulated second the step grid needs: RK4 takes steps_per_period steps per
+    shortest period (of f_n, f_a, f_e), the exact kernel at least two."""
+    per_period = p.steps_per_period if p.integrator == 'rk4' else 2
+    m_eq = p.j1 * p.j2 / (p.j1 * p.r2 ** 2 + p.j2 * p.r1 ** 2)
+    natural = math.sqrt(p.mesh_stiffness / m_eq) / (2 * math.pi)
+    return per_period * max(natural, p.ultrasonic_frequency, p.mesh_frequency)
+
+
+def _rate_culprit(p: RigParameters) -> str:
+    """The parameter whose value, put back to the table's, lowers the step rate the most:
+    the one that makes the grid too fine."""
+    table, values = RigParameters(), p.as_dict()
+
+    def rate_without(name: str) -> float:
+        return step_rate(SimpleNamespace(**{**values, name: getattr(table, name)}))
+    return min(RATE_PARAMETERS, key=rate_without)
+
+
+def _rate_reason(p: RigParameters, d: Derived) -> str:
+    """The numbers the step rate comes from, as a refusal states them."""
+    per_period = f'{p.steps_per_period} (steps_per_period)' if p.integrator == 'rk4' else '2'
+    return (f'{per_period} steps per period of the fastest of f_n = '
+            f'{d.natural_frequency:.4g} Hz (mesh_stiffness = {p.mesh_stiffness:g} N/m, '
+            f'm_eq = {d.equivalent_mass:.3g} kg from j1 = {p.j1:g} and j2 = {p.j2:g} kg m^2, '
+            f'r1 = {p.r1:g} and r2 = {p.r2:g} m), ultrasonic_frequency = '
+            f'{p.ultrasonic_frequency:g} Hz and mesh_frequency = {p.mesh_frequency:g} Hz')
+
+
 def check_runnable(p: RigParameters, d: Derived) -> Derived:
     """d if the equation is well scaled and its step grid affordable, else ParameterError
     naming the parameter to change and the quantity that is out of bounds."""
@@ -265,13 +300,10 @@ def check_runnable(p: RigParameters, d: Derived) -> Derived:
                              f'too small for the loads: x = delta/b would reach {scale:.3g} '
                              f'backlashes (at most {MAX_SCALE:g}): the equation is not well '
                              'scaled')
-    # RK4 takes steps_per_period steps per shortest period, the exact kernel at least two
-    per_period = p.steps_per_period if p.integrator == 'rk4' else 2
-    rate = per_period * max(d.natural_frequency, p.ultrasonic_frequency, p.mesh_frequency)
+    rate = step_rate(p)
     if rate > MAX_STEP_RATE:
-        name = 'steps_per_period' if p.integrator == 'rk4' else 'mesh_stiffness'
-        raise ParameterError(name, getattr(p, name), f'with f_n = {d.natural_frequency:.4g} Hz '
-                             '(from mesh_stiffness and the inertias) the step grid needs '
-                             '{rate:.3g} steps per simulated second '
-                             f'(at most {MAX_STEP_RATE:g})')
+        name = _rate_culprit(p)
+        raise ParameterError(name, getattr(p, name), f'the step grid needs {rate:.3g} steps '
+                             f'per simulated second (at most {MAX_STEP_RATE:g}): '
+                             f'{_rate_reason(p, d)}')
     return d
