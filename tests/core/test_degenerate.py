@@ -15,8 +15,13 @@ from ros_run import find_executable
 @pytest.mark.parametrize('changes, named, words', [
     ({'backlash': 1e-300}, 'backlash', 'not well scaled'),
     ({'backlash': 1e-14}, 'backlash', 'not well scaled'),     # Fm = 3.3e8 backlashes
-    ({'j1': 1e-300, 'integrator': 'rk4'}, 'steps_per_period', 'steps per simulated second'),
-    ({'j1': 1e-300}, 'mesh_stiffness', 'steps per simulated second'),   # exact: 2 per period
+    # the step grid: the parameter whose table value would bring it down the most is named
+    ({'j1': 1e-300, 'integrator': 'rk4'}, 'j1', '100 (steps_per_period) steps per period'),
+    ({'j1': 1e-300}, 'j1', '2 steps per period'),                        # exact: 2 per period
+    ({'mesh_stiffness': 1e12, 'integrator': 'rk4', 'steps_per_period': 100000},
+     'steps_per_period', 'steps per simulated second'),
+    ({'ultrasonic_frequency': 1e6, 'poincare_section': 'ultrasonic', 'integrator': 'rk4',
+      'steps_per_period': 100000}, 'steps_per_period', 'ultrasonic_frequency = 1e+06 Hz'),
     ({'j1': 1e-300, 'j2': 1e-300}, 'j1', 'equivalent mass'),   # m_eq underflows to 0
     ({'backlash': 1e-300, 'mesh_stiffness': 1e-300}, 'backlash', 'force scale'),
 ])
