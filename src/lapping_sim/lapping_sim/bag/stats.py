@@ -10,8 +10,11 @@ one publisher missed 2 (5 and 6).
 A publisher's messages before the first one received are missed too, unless it predates
 the consumer: a publisher it found when it began to listen (the recorder: those in the
 graph when it subscribed; else the first one heard) may have published before the consumer
-existed, and ``first`` tells where the consumer began. A publisher heard later (a restarted
-simulator) is new, and counted in ``restarts``: whatever of it did not arrive is missed.
+existed, and ``first`` tells where the consumer began (so what such a publisher sent after
+the subscription but before the middleware matched it cannot be told from that: a publisher
+that must lose nothing holds its first message until acknowledged, as the simulator's start
+gate does). A publisher heard later (a restarted simulator) is new, and counted in
+``restarts``: whatever of it did not arrive is missed.
 A number at or below the publisher's previous one (its numbering started again) is a
 restart, not a gap. Silence is measured on a steady clock the caller passes in (seconds),
 from the last message or, before any, from when the topic was added.

@@ -134,8 +134,9 @@ class Recorder(Node):
             self.bag.finish()
         finally:
             print('\n'.join(f'{name}: {text}' for name, _, text, _ in self.rows()), flush=True)
-            self.report()
-            self.diagnostics.wait_for_all_acked(Duration(seconds=LAST_REPORT_WAIT))
+            if self.context.ok():   # not after an external shutdown: nothing to send on
+                self.report()
+                self.diagnostics.wait_for_all_acked(Duration(seconds=LAST_REPORT_WAIT))
             if self.left_out:
                 print(f'{self.get_name()}: {self.left_out} messages published after the stop '
                       'signal left out', flush=True)
