@@ -99,8 +99,11 @@ def test_chunks_a_restarted_simulator_sent_before_the_recorder_heard_it_count_as
     first chunks never reach it. They are the new publisher's numbers before the first one
     received: missed, not a silent restart."""
     forces = []
-    reports.node.create_subscription(LappingForce, FORCE, lambda m: forces.append(m.sequence),
-                                     DATA_QOS)
+    # only the new simulator's: a late chunk of the old one must not end the deaf spell early
+    reports.node.create_subscription(
+        LappingForce, FORCE,
+        lambda m: forces.append(m.sequence) if m.header.frame_id == 'simulator_2' else None,
+        DATA_QOS)
     bag_dir = str(tmp_path / 'restart')
     recorder = start_recorder(tmp_path, bag_dir, f'topics:=[{FORCE}]')
     first = start_simulator(tmp_path, 'simulator_1')
@@ -110,7 +113,6 @@ def test_chunks_a_restarted_simulator_sent_before_the_recorder_heard_it_count_as
         assert first.stop(signal.SIGINT) == 0, first.stderr()
         os.kill(recorder.pid, signal.SIGSTOP)
         try:
-            forces.clear()
             second = start_simulator(tmp_path, 'simulator_2')
             assert reports.spin_until(lambda: forces and forces[-1] >= LOST_WHILE_DEAF, 120), \
                 second.stderr()
@@ -118,9 +120,10 @@ def test_chunks_a_restarted_simulator_sent_before_the_recorder_heard_it_count_as
             os.kill(recorder.pid, signal.SIGCONT)
         # the recorder hears the new simulator, and goes on hearing it
         heard = forces[-1]
-        assert reports.spin_until(
-            lambda: int(reports.rows.get(f'recorder: {FORCE}', {}).get('last_sequence', 0))
-            > heard, 120), reports.rows
+        def hearing_the_new_one():   # the old one's numbers may have run past `heard`
+            row = reports.rows.get(f'recorder: {FORCE}', {})
+            return int(row.get('restarts', 0)) == 1 and int(row.get('last_sequence', 0)) > heard
+        assert reports.spin_until(hearing_the_new_one, 120), reports.rows
         assert second.stop(signal.SIGINT) == 0, second.stderr()
         assert recorder.stop(signal.SIGINT) == 0, recorder.stderr()
     finally:
@@ -128,6 +131,7 @@ def test_chunks_a_restarted_simulator_sent_before_the_recorder_heard_it_count_as
             if proc is not None:
                 proc.close()
     runs = simulator_runs(read_rosbags(bag_dir)[0][FORCE])
+    assert set(runs) == {'simulator_1', 'simulator_2'}, (sorted(runs), recorder.stdout())
     old, new = runs.pop('simulator_1'), runs.pop('simulator_2')
     assert not runs and old == sorted(old) and new == sorted(new)
     assert new[0] > 1       # the new simulator's start is not in the bag
