@@ -323,11 +323,16 @@ def run_live_view_cost(args):
         return 0
     finally:
         probe.close()
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
+        stop_simulator(proc)
+
+
+def stop_simulator(proc):
+    """SIGINT, as Ctrl-C; a simulator still running 15 s later is killed."""
+    proc.send_signal(signal.SIGINT)
+    try:
+        proc.wait(15)
+    except subprocess.TimeoutExpired:
+        proc.kill()
 
 
 def sequence_gaps(sequences):
@@ -422,11 +427,7 @@ def main(argv=None):
         return 0
     finally:
         probe.close()
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
+        stop_simulator(proc)
         if proc.returncode != 0:
             log.seek(0)
             print(f'simulator exited with {proc.returncode}:', log.read()[-2000:], file=sys.stderr)

@@ -16,7 +16,7 @@ from std_msgs.msg import Float64, Header
 from lapping_sim.bag.replay import read_messages
 from lapping_sim.interface import DATA_TOPICS, TOPIC_TYPES, absolute
 from lapping_sim.ros import topics
-from live_view_harness import Rig, npm_dir, start_client
+from live_view_harness import Rig, start_client
 from ros_run import Probe, find_package_prefix
 
 WANT = 40            # messages of each data channel the client decodes
@@ -36,14 +36,6 @@ def the_regime():
         zero_one_k=float('nan'), confidence=0.9, window_length=0.5, ultrasonic_amplitude=10.0,
         peak_force=535.5, rms_force=193.5, crest_factor=2.77, spectral_entropy=0.25,
         evidence='published by the live view test')
-
-
-@pytest.fixture(scope='module')
-def npm():
-    try:
-        return npm_dir()
-    except (RuntimeError, OSError) as error:
-        pytest.fail(f'cannot install the Foxglove client libraries: {error}')
 
 
 @pytest.fixture(scope='module')

@@ -6,12 +6,11 @@ against what the live view says it offered it."""
 import json
 
 from diagnostic_msgs.msg import DiagnosticArray
-import pytest
 from std_srvs.srv import Trigger
 
 from lapping_sim.bag.replay import read_messages
 from lapping_sim.ros import topics
-from live_view_harness import Rig, npm_dir, start_client
+from live_view_harness import Rig, start_client
 from ros_run import Probe
 
 CHUNKS = 800   # force messages the reading client reads: 8 s at 1x, some 20 MB offered, more
@@ -33,14 +32,6 @@ class Diagnostics:
 
     def get(self, name, key):
         return self.latest.get(name, {}).get(key)
-
-
-@pytest.fixture(scope='module')
-def npm():
-    try:
-        return npm_dir()
-    except (RuntimeError, OSError) as error:
-        pytest.fail(f'cannot install the Foxglove client libraries: {error}')
 
 
 def test_a_stalled_client_loses_only_its_own_messages(tmp_path, npm):
