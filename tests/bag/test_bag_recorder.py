@@ -253,16 +253,20 @@ def test_full_disk_stops_with_a_clear_error_and_keeps_the_data(tmp_path, reports
 
     bag_dir = str(tmp_path / 'full')
     recorder = start_recorder(tmp_path, bag_dir, 'flush_period:=0.2', preexec_fn=limit)
-    publisher = start_publisher(tmp_path, '--rate', '100', '--forever',
-                                '--topics', 'force,deflection')
+    publisher = None
     try:
+        # the probe hears the recorder before the data comes: its last report has a reader
+        assert reports.spin_until(lambda: 'recorder: bag' in reports.rows, 60), recorder.stderr()
+        publisher = start_publisher(tmp_path, '--rate', '100', '--forever',
+                                    '--topics', 'force,deflection')
         wait_until(lambda: not recorder.alive(), 'the recorder stopping at the full disk', 120)
         rc = recorder.wait(5)
         # its last report, acknowledged before it exited, is here or on its way
         assert reports.spin_until(lambda: any(
             name == 'recorder: bag' for name, _ in reports.errors), 30), reports.rows
     finally:
-        publisher.stop()
+        if publisher is not None:
+            publisher.stop()
         recorder.close()
     err = recorder.stderr()
     assert rc == 1 and 'Traceback' not in err
